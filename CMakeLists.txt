@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.22)
+project(quadnav VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(QUADNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(QUADNAV_BUILD_BENCH "Build the Google Benchmark executables" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+set(QUADNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+
+# Core library: everything except the IPOPT backend.
+add_library(quadnav_core
+  src/model/parameters.cpp
+  src/model/dynamics.cpp
+  src/course/course.cpp
+  src/course/course_reader.cpp
+  src/course/geometry.cpp
+  src/course/trajectory_check.cpp
+  src/planning/occupancy_grid.cpp
+  src/planning/astar.cpp
+  src/planning/path.cpp
+  src/planning/initial_guess.cpp
+  src/report/files.cpp
+)
+target_include_directories(quadnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(quadnav_core PRIVATE ${QUADNAV_WARNINGS})
+
+add_executable(quadnav
+  app/main.cpp
+  app/cmd_check.cpp
+  app/cmd_plan.cpp
+)
+target_link_libraries(quadnav PRIVATE quadnav_core CLI11::CLI11)
+target_compile_options(quadnav PRIVATE ${QUADNAV_WARNINGS})
+set_target_properties(quadnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(QUADNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(QUADNAV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

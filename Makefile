@@ -1,0 +1,26 @@
+# Two entry points: `make run` (set up, build, fly the default course) and `make test`.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+
+.PHONY: run test setup build bench clean
+
+run: build
+	./$(BUILD)/quadnav plan courses/default.json --out $(BUILD)/run/path.csv
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+setup:
+	@scripts/setup.sh
+
+build: setup
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD) -j$(JOBS)
+
+bench: setup
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_BUILD_BENCH=ON
+	cmake --build $(BUILD) -j$(JOBS)
+	./$(BUILD)/bench/bench_planner
+
+clean:
+	rm -rf $(BUILD)

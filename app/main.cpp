@@ -1,0 +1,39 @@
+// quadnav: plan, optimise and fly a quadrotor through an obstacle course.
+#include <iostream>
+
+#include "commands.hpp"
+#include "quadnav/course/course_reader.hpp"
+
+int main(int argc, char** argv) {
+  using namespace quadnav::app;
+  CLI::App app{"quadnav: NMPC + EKF quadrotor flight through obstacle courses, seeded by 3D A*"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "quadnav 0.1.0");
+  Action action;
+  addCheckCommand(app, action);
+  addPlanCommand(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  try {
+    return action ? action() : kExitInternal;
+  } catch (const quadnav::CourseError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const UsageError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}

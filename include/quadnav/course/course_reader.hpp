@@ -1,0 +1,35 @@
+#pragma once
+// Reading and validating `quadnav-course/1` files (spec/course-format.md).
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "quadnav/course/course.hpp"
+
+namespace quadnav {
+
+/// A course that could not be read: one message per problem, each naming the JSON path
+/// (e.g. "obstacles[2].semi_axes[1]: must be > 0, got -0.2").
+class CourseError : public std::runtime_error {
+ public:
+  CourseError(std::string source, std::vector<std::string> problems);
+  const std::vector<std::string>& problems() const { return problems_; }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> problems_;
+};
+
+/// Parses and validates course text; `source` names it in messages. Throws CourseError.
+Course parseCourse(const std::string& text, const std::string& source = "<course>");
+
+/// Reads and validates the course file at `path`. Throws CourseError.
+Course loadCourse(const std::string& path);
+
+/// The course as a `quadnav-course/1` JSON object (all keys written out, angles in degrees);
+/// parseCourse(courseToJson(c).dump()) reproduces c.
+nlohmann::json courseToJson(const Course& course);
+
+}  // namespace quadnav

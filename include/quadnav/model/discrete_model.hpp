@@ -1,0 +1,40 @@
+#pragma once
+// The sampled vehicle model x⁺ = F(x, u, θ) = RK4 of spec/model.md over Ts, and its derivatives.
+#include <Eigen/Core>
+
+#include "quadnav/model/dynamics.hpp"
+#include "quadnav/model/rk4.hpp"
+
+namespace quadnav {
+
+/// x⁺ = RK4(f, x, u, θ, h): one step of the continuous model, any scalar types.
+template <typename T, typename P>
+StateT<T> discreteStep(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th, double h) {
+  auto f = [&th](const StateT<T>& xs, const InputT<T>& us) { return dynamics<T, P>(xs, us, th); };
+  return rk4Step(f, x, u, h);
+}
+
+using StateJacobian = Eigen::Matrix<double, kNx, kNx + kNu>;  ///< ∂x⁺/∂(x, u), 12×16
+using ParamJacobian = Eigen::Matrix<double, kNx, kNtheta>;    ///< ∂x⁺/∂θ, 12×9
+
+/// x⁺ and its Jacobian ∂x⁺/∂[x; u] by forward-mode automatic differentiation.
+State discreteStepJacobian(const State& x, const Input& u, const Params& th, double h,
+                           StateJacobian& J);
+
+/// x⁺ and the Jacobians with respect to [x; u] and θ (for the estimator), by forward-mode AD.
+State discreteStepFullJacobian(const State& x, const Input& u, const Params& th, double h,
+                               StateJacobian& Jxu, ParamJacobian& Jth);
+
+/// Nonlinear variables of F: the angles, the rates and the inputs (positions and velocities
+/// enter F linearly, so the Hessian of λᵀF is zero in their rows and columns).
+inline constexpr int kNonlinearVars = 10;
+/// Position of the nonlinear variables in [x; u] (0-based, into the 16-vector).
+inline constexpr int kNonlinearIndex[kNonlinearVars] = {3, 4, 5, 9, 10, 11, 12, 13, 14, 15};
+
+/// H = ∇²_{[x;u]} (λᵀ F(x, u, θ)) restricted to the nonlinear variables (10×10), by
+/// second-order forward-mode AD. Returns λᵀ F.
+double discreteStepLagrangianHessian(const State& x, const Input& u, const Params& th, double h,
+                                     const State& lambda,
+                                     Eigen::Matrix<double, kNonlinearVars, kNonlinearVars>& H);
+
+}  // namespace quadnav

@@ -1,0 +1,48 @@
+#pragma once
+// From a grid path to the planned polyline: line-of-sight shortcutting, arc-length resampling,
+// and the whole planning pipeline on a course.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "quadnav/planning/astar.hpp"
+
+namespace quadnav {
+
+using Polyline = std::vector<Eigen::Vector3d>;
+
+/// Length of a polyline [m].
+double polylineLength(const Polyline& path);
+
+/// Greedy line-of-sight shortcut: keeps a vertex only where the segment from the last kept
+/// vertex to the next one would cross an occupied cell. Endpoints are kept.
+Polyline shortcut(const OccupancyGrid& grid, const Polyline& path);
+
+/// N + 1 points equally spaced by arc length along the polyline (first and last kept);
+/// a path of zero length gives N + 1 copies of its point.
+Polyline resampleByArcLength(const Polyline& path, int N);
+
+struct PlannerOptions {
+  GridOptions grid;
+  double deadline_s = 5.0;  ///< A* gives up after this long
+};
+
+/// Result of planning a course: status, the shortcut polyline from start to target, figures.
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoPath;
+  std::string message;     ///< a sentence for people when not solved
+  Polyline path;           ///< start position first, target last (after shortcutting)
+  double length = 0.0;     ///< of `path` [m]
+  double grid_length = 0.0;  ///< of the raw A* cell path [m]
+  int expanded = 0;
+  int grid_cells = 0;
+  int occupied_cells = 0;
+  double grid_time_s = 0.0;
+  double search_time_s = 0.0;
+  bool solved() const { return status == PlanStatus::kSolved; }
+};
+
+/// Builds the grid, runs A* between the cells of start and target, and shortcuts the path.
+PlanResult planCourse(const Course& course, const PlannerOptions& opt);
+
+}  // namespace quadnav

@@ -1,0 +1,431 @@
+#include "quadnav/course/course_reader.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+namespace quadnav {
+
+namespace {
+
+using nlohmann::json;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string fmt(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string joinProblems(const std::string& source, const std::vector<std::string>& problems) {
+  std::string s = source + ": invalid course";
+  for (const auto& p : problems) s += "\n  " + p;
+  return s;
+}
+
+// Walks the JSON document and collects every problem, each named by its JSON path.
+class Reader {
+ public:
+  std::vector<std::string> problems;
+
+  void problem(const std::string& path, const std::string& what) {
+    problems.push_back(path + ": " + what);
+  }
+
+  // Checks j is an object whose keys are all in `allowed`, and that the `required` ones exist.
+  bool object(const json& j, const std::string& path, std::initializer_list<const char*> allowed,
+              std::initializer_list<const char*> required) {
+    if (!j.is_object()) {
+      problem(path.empty() ? "(top level)" : path, "must be an object, got " + typeName(j));
+      return false;
+    }
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) problem(join(path, it.key()), "unknown key");
+    }
+    for (const char* r : required)
+      if (!j.contains(r)) problem(join(path, r), "missing required key");
+    return true;
+  }
+
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string typeName(const json& j) {
+    return j.is_null() ? "null" : std::string(j.type_name());
+  }
+
+  bool number(const json& j, const std::string& path, double& out) {
+    if (!j.is_number()) {
+      problem(path, "must be a number, got " + typeName(j));
+      return false;
+    }
+    out = j.get<double>();
+    if (!std::isfinite(out)) {
+      problem(path, "must be finite, got " + fmt(out));
+      return false;
+    }
+    return true;
+  }
+
+  template <int N>
+  bool vector(const json& j, const std::string& path, Eigen::Matrix<double, N, 1>& out) {
+    if (!j.is_array() || j.size() != N) {
+      problem(path, "must be an array of " + std::to_string(N) + " numbers, got " +
+                        (j.is_array() ? "an array of " + std::to_string(j.size())
+                                      : typeName(j)));
+      return false;
+    }
+    bool ok = true;
+    for (int i = 0; i < N; ++i)
+      ok = number(j[i], path + "[" + std::to_string(i) + "]", out[i]) && ok;
+    return ok;
+  }
+
+  // Optional member: read when present.
+  bool optNumber(const json& obj, const char* key, const std::string& path, double& out) {
+    return obj.contains(key) && number(obj[key], join(path, key), out);
+  }
+  template <int N>
+  bool optVector(const json& obj, const char* key, const std::string& path,
+                 Eigen::Matrix<double, N, 1>& out) {
+    return obj.contains(key) && vector<N>(obj[key], join(path, key), out);
+  }
+
+  void positive(double v, const std::string& path) {
+    if (!(v > 0.0)) problem(path, "must be > 0, got " + fmt(v));
+  }
+  void nonNegative(double v, const std::string& path) {
+    if (!(v >= 0.0)) problem(path, "must be >= 0, got " + fmt(v));
+  }
+};
+
+void readVehicle(Reader& rd, const json& j, const std::string& path, VehicleSpec& v,
+                 bool& total_given) {
+  if (!rd.object(j, path,
+                 {"mass", "arm", "inertia", "yaw_coeff", "thrust_gain", "drag", "gravity",
+                  "thrust_min", "thrust_max", "total_thrust_max", "radius"},
+                 {}))
+    return;
+  auto param = [&](const char* key, int idx) {
+    double val;
+    if (rd.optNumber(j, key, path, val)) v.params[idx] = val;
+  };
+  param("mass", kMass);
+  param("arm", kArm);
+  param("yaw_coeff", kYawCoeff);
+  param("thrust_gain", kThrustGain);
+  param("drag", kDrag);
+  param("gravity", kGravity);
+  Eigen::Vector3d inertia;
+  if (rd.optVector<3>(j, "inertia", path, inertia)) v.params.segment<3>(kIxx) = inertia;
+  rd.optNumber(j, "thrust_min", path, v.limits.thrust_min);
+  rd.optNumber(j, "thrust_max", path, v.limits.thrust_max);
+  if (rd.optNumber(j, "total_thrust_max", path, v.limits.total_thrust_max)) total_given = true;
+  rd.optNumber(j, "radius", path, v.limits.radius);
+}
+
+void validateVehicle(Reader& rd, const VehicleSpec& v, const std::string& path) {
+  for (int i = 0; i < kNtheta; ++i) {
+    const std::string key =
+        (i >= kIxx && i <= kIzz) ? "inertia[" + std::to_string(i - kIxx) + "]"
+                                 : std::string(kParamNames[i]);
+    if (i == kDrag)
+      rd.nonNegative(v.params[i], Reader::join(path, key));
+    else
+      rd.positive(v.params[i], Reader::join(path, key));
+  }
+  rd.nonNegative(v.limits.thrust_min, Reader::join(path, "thrust_min"));
+  rd.positive(v.limits.total_thrust_max, Reader::join(path, "total_thrust_max"));
+  rd.nonNegative(v.limits.radius, Reader::join(path, "radius"));
+  if (!(v.limits.thrust_max > v.limits.thrust_min))
+    rd.problem(Reader::join(path, "thrust_max"),
+               "must be > thrust_min (" + fmt(v.limits.thrust_min) + "), got " +
+                   fmt(v.limits.thrust_max));
+  const double weight = v.params[kMass] * v.params[kGravity];
+  const double lift = 4.0 * v.params[kThrustGain] * v.limits.thrust_max;
+  if (!(weight < lift))
+    rd.problem(path.empty() ? "vehicle" : path,
+               "cannot hover: m*g = " + fmt(weight) + " N must be < 4*thrust_gain*thrust_max = " +
+                   fmt(lift) + " N");
+}
+
+// Flags duplicate keys in any object, which nlohmann::json would silently collapse.
+struct DuplicateKeyFinder {
+  struct Frame {
+    bool is_array;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> stack;
+  std::vector<std::string> duplicates;
+  bool operator()(int, json::parse_event_t ev, json& parsed) {
+    switch (ev) {
+      case json::parse_event_t::object_start: stack.push_back({false, {}}); break;
+      case json::parse_event_t::array_start: stack.push_back({true, {}}); break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+      case json::parse_event_t::key:
+        if (!stack.empty() && !stack.back().keys.insert(parsed.get<std::string>()).second)
+          duplicates.push_back(parsed.get<std::string>());
+        break;
+      default: break;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+CourseError::CourseError(std::string source, std::vector<std::string> problems)
+    : std::runtime_error(joinProblems(source, problems)),
+      source_(std::move(source)),
+      problems_(std::move(problems)) {}
+
+Course parseCourse(const std::string& text, const std::string& source) {
+  json doc;
+  DuplicateKeyFinder dups;
+  try {
+    doc = json::parse(text, [&dups](int d, json::parse_event_t ev, json& p) { return dups(d, ev, p); });
+  } catch (const json::parse_error& e) {
+    // nlohmann's message reads "[json.exception.parse_error.101] parse error at line L, column C: ..."
+    std::string msg = e.what();
+    const auto pos = msg.find("parse error");
+    if (pos != std::string::npos) msg = msg.substr(pos);
+    throw CourseError(source, {"JSON syntax error: " + msg});
+  } catch (const json::exception& e) {
+    // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e400'"
+    std::string msg = e.what();
+    const auto pos = msg.find("] ");
+    throw CourseError(source, {"JSON error: " + (pos == std::string::npos ? msg : msg.substr(pos + 2))});
+  }
+  Reader rd;
+  for (const auto& k : dups.duplicates) rd.problem(k, "duplicate key (only one is allowed)");
+  Course c;
+  if (!rd.object(doc, "",
+                 {"format", "name", "description", "box", "start", "target", "timing", "obstacles",
+                  "min_gap", "vehicle", "true_vehicle"},
+                 {"format", "box", "start", "target", "timing"}))
+    throw CourseError(source, rd.problems);
+
+  if (doc.contains("format")) {
+    const json& f = doc["format"];
+    if (!f.is_string() || f.get<std::string>() != "quadnav-course/1")
+      rd.problem("format", "must be \"quadnav-course/1\", got " + f.dump());
+  }
+  c.name = std::filesystem::path(source).stem().string();
+  if (doc.contains("name")) {
+    if (doc["name"].is_string())
+      c.name = doc["name"].get<std::string>();
+    else
+      rd.problem("name", "must be a string, got " + Reader::typeName(doc["name"]));
+  }
+  if (doc.contains("description")) {
+    if (doc["description"].is_string())
+      c.description = doc["description"].get<std::string>();
+    else
+      rd.problem("description", "must be a string, got " + Reader::typeName(doc["description"]));
+  }
+
+  // box
+  bool box_ok = false;
+  if (doc.contains("box") && rd.object(doc["box"], "box", {"center", "size", "rotation_deg"},
+                                       {"center", "size"})) {
+    const json& b = doc["box"];
+    Eigen::Vector3d center = Eigen::Vector3d::Zero(), size = Eigen::Vector3d::Ones(),
+                    rot = Eigen::Vector3d::Zero();
+    box_ok = b.contains("center") && rd.vector<3>(b["center"], "box.center", center);
+    box_ok = b.contains("size") && rd.vector<3>(b["size"], "box.size", size) && box_ok;
+    if (b.contains("rotation_deg")) box_ok = rd.vector<3>(b["rotation_deg"], "box.rotation_deg", rot) && box_ok;
+    for (int i = 0; i < 3; ++i) {
+      if (!(size[i] > 0.0)) {
+        rd.positive(size[i], "box.size[" + std::to_string(i) + "]");
+        box_ok = false;
+      }
+    }
+    c.box = OrientedBox(center, size, rot * kDeg);
+  }
+
+  // start
+  bool start_ok = false;
+  if (doc.contains("start") &&
+      rd.object(doc["start"], "start", {"position", "velocity", "attitude_deg", "rates"},
+                {"position"})) {
+    const json& s = doc["start"];
+    start_ok = s.contains("position") && rd.vector<3>(s["position"], "start.position", c.start.position);
+    rd.optVector<3>(s, "velocity", "start", c.start.velocity);
+    Eigen::Vector3d att = Eigen::Vector3d::Zero();
+    if (rd.optVector<3>(s, "attitude_deg", "start", att)) c.start.attitude_rad = att * kDeg;
+    rd.optVector<3>(s, "rates", "start", c.start.rates);
+  }
+
+  // target
+  bool target_ok = false;
+  if (doc.contains("target") &&
+      rd.object(doc["target"], "target", {"position", "tolerance"}, {"position", "tolerance"})) {
+    const json& t = doc["target"];
+    target_ok = t.contains("position") && rd.vector<3>(t["position"], "target.position", c.target.position);
+    if (rd.optNumber(t, "tolerance", "target", c.target.tolerance))
+      rd.positive(c.target.tolerance, "target.tolerance");
+  }
+
+  // timing
+  if (doc.contains("timing") &&
+      rd.object(doc["timing"], "timing", {"target_time", "hold_time", "sample_time"},
+                {"target_time"})) {
+    const json& t = doc["timing"];
+    TimingSpec& tm = c.timing;
+    const bool tt = rd.optNumber(t, "target_time", "timing", tm.target_time);
+    const bool th = !t.contains("hold_time") || rd.optNumber(t, "hold_time", "timing", tm.hold_time);
+    const bool ts = !t.contains("sample_time") || rd.optNumber(t, "sample_time", "timing", tm.sample_time);
+    if (tt) rd.positive(tm.target_time, "timing.target_time");
+    if (th) rd.nonNegative(tm.hold_time, "timing.hold_time");
+    if (ts && !(tm.sample_time > 0.0)) rd.positive(tm.sample_time, "timing.sample_time");
+    if (tt && ts && tm.sample_time > 0.0 && tm.target_time > 0.0) {
+      if (tm.sample_time > tm.target_time)
+        rd.problem("timing.sample_time", "must be <= target_time (" + fmt(tm.target_time) +
+                                             "), got " + fmt(tm.sample_time));
+      auto multiple = [&](double T, const char* key) {
+        const double k = std::round(T / tm.sample_time);
+        if (std::abs(T - k * tm.sample_time) > 1e-9 * std::max(T, tm.sample_time))
+          rd.problem(std::string("timing.") + key, "must be a multiple of sample_time (" +
+                                                       fmt(tm.sample_time) + "), got " + fmt(T));
+      };
+      multiple(tm.target_time, "target_time");
+      if (th && tm.hold_time > 0.0) multiple(tm.hold_time, "hold_time");
+    }
+  }
+
+  // obstacles
+  if (doc.contains("obstacles")) {
+    const json& obs = doc["obstacles"];
+    if (!obs.is_array()) {
+      rd.problem("obstacles", "must be an array, got " + Reader::typeName(obs));
+    } else {
+      for (std::size_t i = 0; i < obs.size(); ++i) {
+        const std::string path = "obstacles[" + std::to_string(i) + "]";
+        EllipticCylinder e;
+        if (!rd.object(obs[i], path, {"type", "center", "semi_axes", "top_z", "yaw_deg"},
+                       {"type", "center", "semi_axes", "top_z"}))
+          continue;
+        const json& o = obs[i];
+        if (o.contains("type") &&
+            (!o["type"].is_string() || o["type"].get<std::string>() != "elliptic_cylinder"))
+          rd.problem(path + ".type", "must be \"elliptic_cylinder\", got " + o["type"].dump());
+        if (o.contains("center")) rd.vector<2>(o["center"], path + ".center", e.center);
+        if (o.contains("semi_axes") && rd.vector<2>(o["semi_axes"], path + ".semi_axes", e.semi_axes)) {
+          rd.positive(e.semi_axes[0], path + ".semi_axes[0]");
+          rd.positive(e.semi_axes[1], path + ".semi_axes[1]");
+        }
+        rd.optNumber(o, "top_z", path, e.top_z);
+        double yaw = 0.0;
+        if (rd.optNumber(o, "yaw_deg", path, yaw)) e.yaw_rad = yaw * kDeg;
+        c.obstacles.push_back(e);
+      }
+    }
+  }
+
+  if (doc.contains("min_gap")) {
+    double g;
+    if (rd.number(doc["min_gap"], "min_gap", g)) {
+      rd.nonNegative(g, "min_gap");
+      c.min_gap = g;
+    }
+  }
+
+  // vehicle and true vehicle (the latter inherits every key it does not give)
+  bool total_given = false, true_total_given = false;
+  if (doc.contains("vehicle")) readVehicle(rd, doc["vehicle"], "vehicle", c.vehicle, total_given);
+  if (!total_given) c.vehicle.limits.total_thrust_max = 4.0 * c.vehicle.limits.thrust_max;
+  c.true_vehicle = c.vehicle;
+  if (doc.contains("true_vehicle")) {
+    c.has_true_vehicle = true;
+    readVehicle(rd, doc["true_vehicle"], "true_vehicle", c.true_vehicle, true_total_given);
+  }
+  validateVehicle(rd, c.vehicle, "vehicle");
+  if (c.has_true_vehicle) validateVehicle(rd, c.true_vehicle, "true_vehicle");
+
+  // start and target inside the box and outside every obstacle
+  auto place = [&](const Eigen::Vector3d& p, const std::string& path) {
+    if (box_ok) {
+      const double d = c.box.signedDistance(p);
+      if (d < 0.0) rd.problem(path, "outside the box (by " + fmt(-d) + " m)");
+    }
+    for (std::size_t i = 0; i < c.obstacles.size(); ++i)
+      if (c.obstacles[i].occupies(p))
+        rd.problem(path, "inside obstacles[" + std::to_string(i) + "] (depth " +
+                             fmt(-c.obstacles[i].signedDistance(p)) + " m)");
+  };
+  if (start_ok) place(c.start.position, "start.position");
+  if (target_ok) place(c.target.position, "target.position");
+
+  if (!rd.problems.empty()) throw CourseError(source, rd.problems);
+  return c;
+}
+
+Course loadCourse(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CourseError(path, {"cannot open file"});
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw CourseError(path, {"cannot read file"});
+  return parseCourse(ss.str(), path);
+}
+
+json courseToJson(const Course& c) {
+  auto vec = [](const auto& v) {
+    json a = json::array();
+    for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+    return a;
+  };
+  auto vehicle = [&](const VehicleSpec& v) {
+    return json{{"mass", v.params[kMass]},
+                {"arm", v.params[kArm]},
+                {"inertia", vec(v.params.segment<3>(kIxx))},
+                {"yaw_coeff", v.params[kYawCoeff]},
+                {"thrust_gain", v.params[kThrustGain]},
+                {"drag", v.params[kDrag]},
+                {"gravity", v.params[kGravity]},
+                {"thrust_min", v.limits.thrust_min},
+                {"thrust_max", v.limits.thrust_max},
+                {"total_thrust_max", v.limits.total_thrust_max},
+                {"radius", v.limits.radius}};
+  };
+  json obs = json::array();
+  for (const auto& o : c.obstacles)
+    obs.push_back({{"type", "elliptic_cylinder"},
+                   {"center", vec(o.center)},
+                   {"semi_axes", vec(o.semi_axes)},
+                   {"top_z", o.top_z},
+                   {"yaw_deg", o.yaw_rad / kDeg}});
+  json j{{"format", "quadnav-course/1"},
+         {"name", c.name},
+         {"box",
+          {{"center", vec(c.box.center())},
+           {"size", vec(c.box.size())},
+           {"rotation_deg", vec(c.box.rotationRad() / kDeg)}}},
+         {"start",
+          {{"position", vec(c.start.position)},
+           {"velocity", vec(c.start.velocity)},
+           {"attitude_deg", vec(c.start.attitude_rad / kDeg)},
+           {"rates", vec(c.start.rates)}}},
+         {"target", {{"position", vec(c.target.position)}, {"tolerance", c.target.tolerance}}},
+         {"timing",
+          {{"target_time", c.timing.target_time},
+           {"hold_time", c.timing.hold_time},
+           {"sample_time", c.timing.sample_time}}},
+         {"obstacles", obs},
+         {"vehicle", vehicle(c.vehicle)}};
+  if (!c.description.empty()) j["description"] = c.description;
+  if (c.min_gap) j["min_gap"] = *c.min_gap;
+  if (c.has_true_vehicle) j["true_vehicle"] = vehicle(c.true_vehicle);
+  return j;
+}
+
+}  // namespace quadnav

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(quadnav_tests
+  autodiff/test_second_order.cpp
+  model/test_dynamics.cpp
+  course/test_course_reader.cpp
+  course/test_geometry.cpp
+  course/test_trajectory_check.cpp
+  planning/test_astar.cpp
+  planning/test_path.cpp
+)
+target_link_libraries(quadnav_tests PRIVATE quadnav_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(quadnav_tests PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(quadnav_tests PRIVATE ${QUADNAV_WARNINGS})
+gtest_discover_tests(quadnav_tests DISCOVERY_TIMEOUT 60)
+
+# The program itself: exit codes and messages on bundled and broken courses.
+add_test(NAME cli_exit_codes
+  COMMAND ${CMAKE_COMMAND} -E env QUADNAV=$<TARGET_FILE:quadnav> SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exit_codes.sh)

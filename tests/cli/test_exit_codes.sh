@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The program's exit codes and messages (spec/outputs.md): 0 ok, 1 mission failed, 2 bad input.
+set -u
+Q=${QUADNAV:?} ; C=${SRC:?}/courses
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0
+expect() {  # expect CODE PATTERN -- command...
+  local code=$1 pat=$2; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  if [ "$rc" -ne "$code" ]; then echo "FAIL: exit $rc, expected $code: $*"; cat "$tmp/err"; fail=1; return; fi
+  if [ -n "$pat" ] && ! grep -q -- "$pat" "$tmp/out" "$tmp/err"; then
+    echo "FAIL: no '$pat' in the output of: $*"; cat "$tmp/out" "$tmp/err"; fail=1; fi
+}
+for c in "$C"/*.json; do expect 0 "valid" -- "$Q" check "$c"; done
+expect 0 "cannot be flown over" -- "$Q" check "$C/default.json"
+printf '{"format": "quadnav-course/1",\n "box": {\n}' > "$tmp/syntax.json"
+expect 2 "line 3, column 2" -- "$Q" check "$tmp/syntax.json"
+sed 's/"tolerance"/"tolerence"/' "$C/default.json" > "$tmp/typo.json"
+expect 2 "target.tolerence: unknown key" -- "$Q" check "$tmp/typo.json"
+expect 2 "cannot open file" -- "$Q" check "$tmp/missing.json"
+expect 2 "" -- "$Q" check
+expect 2 "" -- "$Q" plan "$C/default.json" --resolution -1
+expect 2 "" -- "$Q" nosuchcommand
+# A bad course writes nothing.
+expect 2 "unknown key" -- "$Q" plan "$tmp/typo.json" --out "$tmp/bad.csv"
+[ -e "$tmp/bad.csv" ] && { echo "FAIL: output written for a bad course"; fail=1; }
+# Plan: CSV header and start/target rows.
+expect 0 "path" -- "$Q" plan "$C/default.json" --out "$tmp/p/path.csv"
+head -1 "$tmp/p/path.csv" | grep -qx 'x,y,z' || { echo "FAIL: path.csv header"; fail=1; }
+sed -n 2p "$tmp/p/path.csv" | grep -qx '0.5,3,-1' || { echo "FAIL: path.csv starts elsewhere"; fail=1; }
+tail -1 "$tmp/p/path.csv" | grep -qx '9.5,3,-1.5' || { echo "FAIL: path.csv ends elsewhere"; fail=1; }
+expect 0 "" -- "$Q" plan "$C/default.json" --samples 50 --out "$tmp/p/s.csv"
+[ "$(wc -l < "$tmp/p/s.csv")" -eq 52 ] || { echo "FAIL: --samples 50 gives 51 waypoints"; fail=1; }
+# No path: exit 1 with a message.
+python3 - "$C/default.json" "$tmp/blocked.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["obstacles"].append({"type": "elliptic_cylinder", "center": [6.5, 3.0], "semi_axes": [0.3, 9.0], "top_z": -5.0})
+json.dump(c, open(sys.argv[2], "w"))
+PY
+expect 1 "no collision-free path" -- "$Q" plan "$tmp/blocked.json" --out "$tmp/blocked.csv"
+[ -e "$tmp/blocked.csv" ] && { echo "FAIL: output written with no path"; fail=1; }
+for sub in check plan; do expect 0 "Usage" -- "$Q" $sub --help; done
+[ $fail -eq 0 ] && echo "cli exit codes: all passed"
+exit $fail
