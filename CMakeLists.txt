@@ -17,7 +17,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-set(QUADNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+# -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
+set(QUADNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Wno-restrict)
 
 # Core library: everything except the IPOPT backend.
 add_library(quadnav_core
@@ -31,18 +32,32 @@ add_library(quadnav_core
   src/planning/astar.cpp
   src/planning/path.cpp
   src/planning/initial_guess.cpp
+  src/ocp/obstacle_constraint.cpp
+  src/ocp/multiple_shooting_problem.cpp
+  src/ocp/nmpc.cpp
+  src/ocp/solution_check.cpp
+  src/solvers/nlp.cpp
   src/report/files.cpp
+  src/report/csv.cpp
+  src/report/log.cpp
 )
 target_include_directories(quadnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(quadnav_core PRIVATE ${QUADNAV_WARNINGS})
 
+# The IPOPT backend, its own target (the core library does not depend on IPOPT).
+add_library(quadnav_ipopt src/solvers/ipopt_solver.cpp)
+target_link_libraries(quadnav_ipopt PUBLIC quadnav_core PRIVATE PkgConfig::IPOPT)
+target_compile_options(quadnav_ipopt PRIVATE ${QUADNAV_WARNINGS})
+
 add_executable(quadnav
   app/main.cpp
+  app/control_options.cpp
   app/cmd_check.cpp
   app/cmd_plan.cpp
+  app/cmd_solve.cpp
 )
-target_link_libraries(quadnav PRIVATE quadnav_core CLI11::CLI11)
+target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
 target_compile_options(quadnav PRIVATE ${QUADNAV_WARNINGS})
 set_target_properties(quadnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

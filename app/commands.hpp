@@ -23,5 +23,6 @@ using Action = std::function<int()>;
 
 void addCheckCommand(CLI::App& app, Action& action);
 void addPlanCommand(CLI::App& app, Action& action);
+void addSolveCommand(CLI::App& app, Action& action);
 
 }  // namespace quadnav::app

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   Action action;
   addCheckCommand(app, action);
   addPlanCommand(app, action);
+  addSolveCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

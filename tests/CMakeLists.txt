@@ -9,8 +9,12 @@ add_executable(quadnav_tests
   course/test_trajectory_check.cpp
   planning/test_astar.cpp
   planning/test_path.cpp
+  ocp/test_obstacle_constraint.cpp
+  ocp/test_multiple_shooting_problem.cpp
+  ocp/test_course_solves.cpp
+  solvers/test_ipopt_solver.cpp
 )
-target_link_libraries(quadnav_tests PRIVATE quadnav_core GTest::gtest GTest::gtest_main)
+target_link_libraries(quadnav_tests PRIVATE quadnav_core quadnav_ipopt GTest::gtest GTest::gtest_main)
 target_compile_definitions(quadnav_tests PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(quadnav_tests PRIVATE ${QUADNAV_WARNINGS})
 gtest_discover_tests(quadnav_tests DISCOVERY_TIMEOUT 60)

@@ -62,12 +62,14 @@ double discreteStepLagrangianHessian(const State& x, const Input& u, const Param
   }
   const StateT<SO> y = discreteStep<SO, double>(xs, us, th, h);
   double value = 0.0;
-  H.setZero();
+  SO::Packed packed = SO::Packed::Zero();
   for (int i = 0; i < kNx; ++i) {
-    if (lambda[i] == 0.0) continue;
     value += lambda[i] * y[i].v;
-    H.noalias() += lambda[i] * y[i].H;
+    packed += lambda[i] * y[i].h;
   }
+  SO sum;
+  sum.h = packed;
+  H = sum.hessian();
   return value;
 }
 

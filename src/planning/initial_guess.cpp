@@ -31,4 +31,13 @@ Trajectory guessStraightLine(const Eigen::Vector3d& from, const Eigen::Vector3d&
   return guessReachAndHold(Polyline{from, to}, N, n_reach, dt, u_hover);
 }
 
+Trajectory courseGuess(const Course& course, const Polyline& path, int margin_steps) {
+  const int N = course.timing.totalSteps();
+  const int n_reach = course.timing.targetSteps() - margin_steps;
+  const double dt = course.timing.sample_time, uh = hoverThrust(course.vehicle.params);
+  if (path.empty())
+    return guessStraightLine(course.start.position, course.target.position, N, n_reach, dt, uh);
+  return guessReachAndHold(path, N, n_reach, dt, uh);
+}
+
 }  // namespace quadnav

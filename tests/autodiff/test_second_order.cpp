@@ -28,8 +28,7 @@ TEST(SecondOrder, GradientAndHessianMatchFiniteDifferences) {
       [&](const Eigen::VectorXd& y) { return Eigen::VectorXd::Constant(1, f(y)); }, x);
   EXPECT_LT((r.g.transpose() - g).cwiseAbs().maxCoeff(), 1e-8);
   const Eigen::MatrixXd H = numdiff::hessian(f, x);
-  EXPECT_LT((r.H - H).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_LT((r.H - r.H.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((r.hessian() - H).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 }  // namespace

@@ -40,6 +40,23 @@ json.dump(c, open(sys.argv[2], "w"))
 PY
 expect 1 "no collision-free path" -- "$Q" plan "$tmp/blocked.json" --out "$tmp/blocked.csv"
 [ -e "$tmp/blocked.csv" ] && { echo "FAIL: output written with no path"; fail=1; }
-for sub in check plan; do expect 0 "Usage" -- "$Q" $sub --help; done
+# Solve: outputs of spec/outputs.md, bad solver options are bad input.
+expect 0 "collision free" -- "$Q" solve "$C/rotated.json" --out "$tmp/s"
+head -1 "$tmp/s/solution.csv" | grep -qx 't,px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r,u1,u2,u3,u4' || { echo "FAIL: solution.csv header"; fail=1; }
+[ "$(wc -l < "$tmp/s/solution.csv")" -eq 102 ] || { echo "FAIL: solution.csv rows"; fail=1; }
+python3 - "$tmp/s/summary.json" <<'PY' || fail=1
+import json, sys
+s = json.load(open(sys.argv[1]))
+for k, t in [("status", str), ("success", bool), ("iterations", int), ("solve_time_s", float),
+             ("objective", float), ("max_constraint_violation", float)]:
+    assert isinstance(s[k], t), (k, s.get(k))
+assert s["success"] is True
+PY
+expect 2 "no_such_option" -- "$Q" solve "$C/default.json" --ipopt no_such_option=1 --out "$tmp/bad"
+expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --ipopt tol --out "$tmp/bad"
+[ -e "$tmp/bad" ] && { echo "FAIL: output written for bad options"; fail=1; }
+expect 1 "did not converge" -- "$Q" solve "$C/default.json" --max-iter 2
+expect 1 "no collision-free path" -- "$Q" solve "$tmp/blocked.json"
+for sub in check plan solve; do expect 0 "Usage" -- "$Q" $sub --help; done
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

@@ -6,14 +6,17 @@
 
 namespace quadnav {
 
-/// v, ∇v ∈ R^N and ∇²v ∈ R^{N×N}, propagated exactly by the chain rule.
+/// v, ∇v ∈ R^N and ∇²v ∈ R^{N×N}, propagated exactly by the chain rule. The Hessian is
+/// symmetric and stored packed (upper triangle, row by row: N(N+1)/2 entries).
 template <int N>
 struct SecondOrder {
+  static constexpr int kPacked = N * (N + 1) / 2;
   using Vec = Eigen::Matrix<double, N, 1>;
+  using Packed = Eigen::Matrix<double, kPacked, 1>;
   using Mat = Eigen::Matrix<double, N, N>;
   double v = 0.0;
   Vec g = Vec::Zero();
-  Mat H = Mat::Zero();
+  Packed h = Packed::Zero();
 
   SecondOrder() = default;
   SecondOrder(double value) : v(value) {}  // NOLINT: constants convert implicitly
@@ -23,12 +26,20 @@ struct SecondOrder {
     a.g[i] = 1.0;
     return a;
   }
+  /// The full symmetric Hessian.
+  Mat hessian() const {
+    Mat H;
+    int e = 0;
+    for (int i = 0; i < N; ++i)
+      for (int j = i; j < N; ++j) H(i, j) = H(j, i) = h[e++];
+    return H;
+  }
 
-  SecondOrder& operator+=(const SecondOrder& b) { v += b.v; g += b.g; H += b.H; return *this; }
-  SecondOrder& operator-=(const SecondOrder& b) { v -= b.v; g -= b.g; H -= b.H; return *this; }
+  SecondOrder& operator+=(const SecondOrder& b) { v += b.v; g += b.g; h += b.h; return *this; }
+  SecondOrder& operator-=(const SecondOrder& b) { v -= b.v; g -= b.g; h -= b.h; return *this; }
   SecondOrder& operator*=(const SecondOrder& b) { return *this = *this * b; }
   SecondOrder& operator/=(const SecondOrder& b) { return *this = *this / b; }
-  SecondOrder& operator*=(double s) { v *= s; g *= s; H *= s; return *this; }
+  SecondOrder& operator*=(double s) { v *= s; g *= s; h *= s; return *this; }
 
   friend SecondOrder operator-(const SecondOrder& a) { return apply(a, -a.v, -1.0, 0.0); }
   friend SecondOrder operator+(SecondOrder a, const SecondOrder& b) { return a += b; }
@@ -48,9 +59,10 @@ struct SecondOrder {
     SecondOrder c;
     c.v = a.v * b.v;
     c.g = a.v * b.g + b.v * a.g;
-    c.H.noalias() = a.v * b.H + b.v * a.H;
-    c.H.noalias() += a.g * b.g.transpose();
-    c.H.noalias() += b.g * a.g.transpose();
+    c.h = a.v * b.h + b.v * a.h;
+    int e = 0;
+    for (int i = 0; i < N; ++i)
+      for (int j = i; j < N; ++j, ++e) c.h[e] += a.g[i] * b.g[j] + b.g[i] * a.g[j];
     return c;
   }
   friend SecondOrder operator/(const SecondOrder& a, const SecondOrder& b) {
@@ -62,8 +74,14 @@ struct SecondOrder {
     SecondOrder c;
     c.v = f0;
     c.g = f1 * a.g;
-    c.H.noalias() = f1 * a.H;
-    c.H.noalias() += f2 * (a.g * a.g.transpose());
+    c.h = f1 * a.h;
+    if (f2 != 0.0) {
+      int e = 0;
+      for (int i = 0; i < N; ++i) {
+        const double gi = f2 * a.g[i];
+        for (int j = i; j < N; ++j, ++e) c.h[e] += gi * a.g[j];
+      }
+    }
     return c;
   }
 };

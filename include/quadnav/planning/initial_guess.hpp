@@ -18,4 +18,9 @@ Trajectory guessReachAndHold(const Polyline& path, int N, int n_reach, double dt
 Trajectory guessStraightLine(const Eigen::Vector3d& from, const Eigen::Vector3d& to, int N,
                              int n_reach, double dt, double u_hover);
 
+/// The guess a course's first solve starts from: `path` (or the straight line when empty)
+/// reached `margin_steps` steps before the target time and held until T_t + T_e, at the
+/// hover thrust of the course's vehicle. N = totalSteps().
+Trajectory courseGuess(const Course& course, const Polyline& path, int margin_steps);
+
 }  // namespace quadnav

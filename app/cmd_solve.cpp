@@ -1,0 +1,142 @@
+// `quadnav solve COURSE --out DIR`: one open-loop optimisation from the start state over the
+// whole horizon, seeded by the A* guess.
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "control_options.hpp"
+#include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/solution_check.hpp"
+#include "quadnav/report/csv.hpp"
+#include "quadnav/report/files.hpp"
+
+namespace quadnav::app {
+
+namespace {
+
+// A one-off open-loop solve may take longer than the closed loop's first step (45).
+constexpr int kOpenLoopMaxIterations = 200;
+
+struct SolveArgs {
+  std::string course;
+  std::string out;
+  ControlArgs control;
+};
+
+int runSolve(const SolveArgs& a) {
+  applyLogLevel(a.control);
+  const Course c = loadCourse(a.course);
+  const NmpcOptions nopt = nmpcOptions(a.control);
+  IpoptSolver solver = [&] {
+    try {
+      return IpoptSolver(ipoptSettings(a.control));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
+  }();
+  if (!a.out.empty()) {
+    try {
+      ensureDirectory(a.out);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());
+    }
+  }
+  PlanResult plan;
+  Trajectory guess;
+  std::string why;
+  if (!firstGuess(c, a.control, plan, guess, why)) {
+    std::cerr << a.course << ": " << why << "\n";
+    return kExitMissionFailed;
+  }
+  MultipleShootingProblem problem(c, nopt.ocp);
+  const int N = c.timing.totalSteps();
+  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = problem.pack(guess);
+  SolveRequest req;
+  req.max_iterations = nopt.cold_max_iterations;
+  const SolveResult r = solver.solve(problem, start, req);
+  const Trajectory sol = problem.unpack(r.solution.z);
+  const SolutionCheck chk = checkSolution(c, sol, c.vehicle.params, 0.0);
+  const bool success = r.converged() && chk.ok();
+
+  std::printf("solve    %s (%s): %d iterations, %.1f ms, objective %.6g, max violation %.2e\n",
+              std::string(toString(r.status)).c_str(), r.solver_status.c_str(), r.iterations,
+              1e3 * r.solve_time_s, r.objective, r.max_constraint_violation);
+  std::printf("problem  N = %d, %d variables, %d constraints, guess %s\n", N,
+              problem.dimensions().variables, problem.dimensions().constraints,
+              a.control.guess.c_str());
+  std::printf("check    dense re-simulation (10 sub-steps per interval): %s, min clearance %.4f m, "
+              "terminal window %s (excess %.2e m), max defect %.2e\n",
+              chk.clearance.collisionFree() ? "collision free" : "COLLISION",
+              chk.clearance.min_clearance, chk.terminal_ok ? "held" : "MISSED",
+              chk.terminal_excess, chk.max_defect);
+  if (!chk.clearance.collisionFree())
+    std::printf("         first violation: %s at t = %.2f s, depth %.4f m\n",
+                chk.clearance.first_violation->what.c_str(), chk.clearance.first_violation->t,
+                chk.clearance.first_violation->depth);
+  std::printf("effort   %.6g N^2 per step, max total thrust %.4f N (soft limit %.4f N)\n",
+              chk.effort, chk.max_total_thrust, c.vehicle.limits.total_thrust_max);
+
+  if (!a.out.empty()) {
+    std::vector<double> t(sol.x.size());
+    for (std::size_t k = 0; k < t.size(); ++k) t[k] = k * sol.dt;
+    nlohmann::json s{
+        {"status", std::string(toString(r.status))},
+        {"success", success},
+        {"iterations", r.iterations},
+        {"solve_time_s", r.solve_time_s},
+        {"objective", r.objective},
+        {"max_constraint_violation", r.max_constraint_violation},
+        {"solver", "ipopt"},
+        {"solver_status", r.solver_status},
+        {"course", c.name},
+        {"horizon", N},
+        {"variables", problem.dimensions().variables},
+        {"constraints", problem.dimensions().constraints},
+        {"guess", a.control.guess},
+        {"collision_free", chk.clearance.collisionFree()},
+        {"min_clearance_m", chk.clearance.min_clearance},
+        {"terminal_window_held", chk.terminal_ok},
+        {"terminal_excess_m", chk.terminal_excess},
+        {"max_defect", chk.max_defect},
+        {"effort", chk.effort},
+        {"max_total_thrust", chk.max_total_thrust},
+        {"total_thrust_excess", chk.thrust_excess},
+        {"effort_weight", nopt.ocp.effort_weight}};
+    if (chk.clearance.first_violation)
+      s["first_violation"] = {{"what", chk.clearance.first_violation->what},
+                              {"t", chk.clearance.first_violation->t},
+                              {"depth_m", chk.clearance.first_violation->depth}};
+    if (a.control.guess == "astar")
+      s["planner"] = {{"length_m", plan.length},
+                      {"expanded", plan.expanded},
+                      {"time_s", plan.grid_time_s + plan.search_time_s}};
+    writeFileAtomic(a.out + "/solution.csv", stateInputCsv(t, sol.x, sol.u));
+    writeFileAtomic(a.out + "/summary.json", s.dump(2) + "\n");
+    std::printf("wrote    %s/solution.csv, %s/summary.json\n", a.out.c_str(), a.out.c_str());
+  }
+  if (!success) {
+    std::cerr << a.course << ": "
+              << (!r.converged() ? "the solver did not converge (" + r.solver_status + ")"
+                                 : std::string("the solution violates a constraint when re-simulated"))
+              << "\n";
+    return kExitMissionFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addSolveCommand(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("solve", "One open-loop NMPC optimisation over the whole horizon");
+  auto a = std::make_shared<SolveArgs>();
+  cmd->add_option("course", a->course, "Course file (quadnav-course/1 JSON)")->required();
+  cmd->add_option("--out", a->out, "Directory for solution.csv and summary.json");
+  a->control.cold_iterations = kOpenLoopMaxIterations;
+  addControlOptions(cmd, a->control, false);
+  cmd->callback([&action, a] { action = [a] { return runSolve(*a); }; });
+}
+
+}  // namespace quadnav::app

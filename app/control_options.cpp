@@ -1,0 +1,95 @@
+#include "control_options.hpp"
+
+#include "commands.hpp"
+#include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/report/log.hpp"
+
+namespace quadnav::app {
+
+void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
+  cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
+  cmd->add_option("--effort-weight", a.effort_weight, "Weight of the control effort in the cost [1/N^2] (0 allowed)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--rate-weight", a.rate_weight, "Weight of the body-rate regularisation")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--sharpness", a.sharpness, "Sharpness of the obstacle smooth maximum [1/m]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--terminal-margin", a.terminal_margin, "Terminal window starts this many steps before the target time")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--tilt-max", a.tilt_max, "Bound on |roll| and |pitch| [rad]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--guess", a.guess, "Initial guess: astar (the design) or straight")
+      ->check(CLI::IsMember({"astar", "straight"}))->capture_default_str();
+  cmd->add_option("--resolution", a.resolution, "A* grid resolution [m]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--max-iter", a.cold_iterations, "Iteration cap of a cold solve")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  if (with_mpc) {
+    cmd->add_option("--warm-iter", a.warm_iterations, "Iteration cap of a warm-started solve")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    cmd->add_option("--horizon", a.horizon, "shrinking (to T_t + T_e, the design) or receding")
+        ->check(CLI::IsMember({"shrinking", "receding"}))->capture_default_str();
+    cmd->add_option("--horizon-length", a.horizon_length, "Intervals of the receding horizon")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    cmd->add_option("--min-horizon", a.min_horizon, "The shrinking horizon never gets shorter")
+        ->check(CLI::PositiveNumber)->capture_default_str();
+    cmd->add_flag("--no-warm-start", a.no_warm_start, "Start every solve from the shifted primal only");
+  }
+  cmd->add_option("--log-level", a.log_level, "error, warning, info or debug")
+      ->check(CLI::IsMember({"error", "warning", "info", "debug"}))->capture_default_str();
+}
+
+void applyLogLevel(const ControlArgs& a) {
+  log::Level l;
+  if (!log::parseLevel(a.log_level, l)) throw UsageError("--log-level " + a.log_level);
+  log::setLevel(l);
+}
+
+IpoptSettings ipoptSettings(const ControlArgs& a) {
+  IpoptSettings s = defaultIpoptSettings();
+  try {
+    for (const auto& kv : a.ipopt) s.options.push_back(parseIpoptOption(kv));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return s;
+}
+
+NmpcOptions nmpcOptions(const ControlArgs& a) {
+  NmpcOptions o;
+  o.ocp.effort_weight = a.effort_weight;
+  o.ocp.rate_weight = a.rate_weight;
+  o.ocp.obstacle_sharpness = a.sharpness;
+  o.ocp.terminal_margin_steps = a.terminal_margin;
+  o.ocp.tilt_max = a.tilt_max;
+  o.cold_max_iterations = a.cold_iterations;
+  o.warm_max_iterations = a.warm_iterations;
+  o.horizon = a.horizon == "receding" ? HorizonMode::kReceding : HorizonMode::kShrinking;
+  o.receding_length = a.horizon_length;
+  o.min_horizon = a.min_horizon;
+  o.warm_start = !a.no_warm_start;
+  return o;
+}
+
+bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Trajectory& guess,
+                std::string& why) {
+  Polyline path;
+  if (a.guess == "astar") {
+    PlannerOptions po;
+    po.grid.resolution = a.resolution;
+    try {
+      plan = planCourse(c, po);
+    } catch (const std::length_error& e) {
+      throw UsageError(e.what());
+    }
+    if (!plan.solved()) {
+      why = plan.message;
+      return false;
+    }
+    path = plan.path;
+  }
+  guess = courseGuess(c, path, a.terminal_margin);
+  return true;
+}
+
+}  // namespace quadnav::app

@@ -1,0 +1,44 @@
+#pragma once
+// Options shared by the subcommands that optimise (solve, fly): solver, cost, guess, logging.
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "quadnav/course/course.hpp"
+#include "quadnav/ocp/nmpc.hpp"
+#include "quadnav/planning/path.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+
+namespace quadnav::app {
+
+struct ControlArgs {
+  std::vector<std::string> ipopt;  ///< key=value overrides
+  double effort_weight = OcpOptions{}.effort_weight;
+  double rate_weight = OcpOptions{}.rate_weight;
+  double sharpness = OcpOptions{}.obstacle_sharpness;
+  int terminal_margin = OcpOptions{}.terminal_margin_steps;
+  double tilt_max = OcpOptions{}.tilt_max;
+  std::string guess = "astar";
+  double resolution = 0.1;
+  int cold_iterations = NmpcOptions{}.cold_max_iterations;
+  int warm_iterations = NmpcOptions{}.warm_max_iterations;
+  std::string horizon = "shrinking";
+  int horizon_length = NmpcOptions{}.receding_length;
+  int min_horizon = NmpcOptions{}.min_horizon;
+  bool no_warm_start = false;
+  std::string log_level = "warning";
+};
+
+/// Registers the options on a subcommand (`with_mpc` adds the horizon and warm-start ones).
+void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc);
+/// Applies --log-level; throws UsageError on a bad value.
+void applyLogLevel(const ControlArgs& a);
+IpoptSettings ipoptSettings(const ControlArgs& a);
+NmpcOptions nmpcOptions(const ControlArgs& a);
+
+/// Plans the course with A* (or nothing for --guess straight) and builds the first guess;
+/// returns false with `why` set when A* finds no path.
+bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Trajectory& guess,
+                std::string& why);
+
+}  // namespace quadnav::app

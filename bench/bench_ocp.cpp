@@ -1,0 +1,158 @@
+// Multiple-shooting problem and IPOPT solves (one core).
+// Run: build/bench/bench_ocp --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "quadnav/course/course_reader.hpp"
+#include "quadnav/model/discrete_model.hpp"
+#include "quadnav/ocp/multiple_shooting_problem.hpp"
+#include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/planning/path.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+
+namespace {
+
+using namespace quadnav;
+
+Course course(const std::string& name) {
+  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
+}
+
+void stats(benchmark::internal::Benchmark* b) {
+  b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  b->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+}
+
+struct Point {
+  State x;
+  Input u;
+  State lambda;
+  Point() {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> U(-0.5, 0.5);
+    for (int i = 0; i < kNx; ++i) x[i] = U(rng), lambda[i] = U(rng);
+    for (int i = 0; i < kNu; ++i) u[i] = 0.47 + 0.2 * U(rng);
+  }
+};
+
+void BM_Rk4Value(benchmark::State& state) {
+  const Point p;
+  const Params th = nominalParams();
+  for (auto _ : state) benchmark::DoNotOptimize(discreteStep<double, double>(p.x, p.u, th, 0.1));
+}
+BENCHMARK(BM_Rk4Value)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+void BM_Rk4Jacobian(benchmark::State& state) {
+  const Point p;
+  const Params th = nominalParams();
+  StateJacobian J;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(discreteStepJacobian(p.x, p.u, th, 0.1, J));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Rk4Jacobian)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+void BM_Rk4LagrangianHessian(benchmark::State& state) {
+  const Point p;
+  const Params th = nominalParams();
+  Eigen::Matrix<double, kNonlinearVars, kNonlinearVars> H;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(discreteStepLagrangianHessian(p.x, p.u, th, 0.1, p.lambda, H));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Rk4LagrangianHessian)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+// A problem on the default course with N intervals and K obstacles (copies of the course's,
+// shifted along x so that they all constrain), at the A* guess.
+struct ProblemFixture {
+  Course c;
+  std::unique_ptr<MultipleShootingProblem> problem;
+  Eigen::VectorXd z, lambda;
+  ProblemFixture(int N, int K) : c(course("default")) {
+    std::vector<EllipticCylinder> obs;
+    for (int i = 0; i < K; ++i) {
+      EllipticCylinder o = c.obstacles[i % c.obstacles.size()];
+      o.semi_axes *= 0.2;
+      o.center[0] = 1.0 + 8.0 * i / std::max(1, K);
+      obs.push_back(o);
+    }
+    c.obstacles = obs;
+    c.timing.target_time = 0.8 * N * c.timing.sample_time;
+    c.timing.hold_time = N * c.timing.sample_time - c.timing.target_time;
+    problem = std::make_unique<MultipleShootingProblem>(c, OcpOptions{});
+    problem->configure(N, 0.0, c.start.state(), c.vehicle.params);
+    z = problem->pack(courseGuess(c, {c.start.position, c.target.position}, 5));
+    lambda = Eigen::VectorXd::Constant(problem->dimensions().constraints, 0.1);
+  }
+};
+
+void BM_ProblemEvaluation(benchmark::State& state) {
+  ProblemFixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const NlpDimensions d = f.problem->dimensions();
+  std::vector<double> g(d.constraints), jac(d.jacobian_nonzeros), hess(d.hessian_nonzeros),
+      grad(d.variables);
+  for (auto _ : state) {
+    f.problem->constraints(f.z.data(), g.data());
+    f.problem->gradient(f.z.data(), grad.data());
+    f.problem->jacobianValues(f.z.data(), jac.data());
+    f.problem->hessianValues(f.z.data(), 1.0, f.lambda.data(), hess.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["variables"] = d.variables;
+  state.counters["constraints"] = d.constraints;
+}
+BENCHMARK(BM_ProblemEvaluation)
+    ->Apply(stats)
+    ->Args({25, 4})->Args({50, 4})->Args({100, 4})->Args({200, 4})
+    ->Args({100, 0})->Args({100, 10})->Args({100, 20})->Args({100, 40})
+    ->Unit(benchmark::kMillisecond);
+
+// Time per IPOPT iteration: 10 iterations from the straight-line guess.
+void BM_IpoptIteration(benchmark::State& state) {
+  ProblemFixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  IpoptSolver solver;
+  PrimalDual start;
+  start.z = f.z;
+  int iterations = 0;
+  double seconds = 0.0;
+  for (auto _ : state) {
+    const SolveResult r = solver.solve(*f.problem, start, SolveRequest{10, false});
+    iterations += r.iterations;
+    seconds += r.solve_time_s;
+  }
+  state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, iterations);
+  state.counters["variables"] = f.problem->dimensions().variables;
+}
+BENCHMARK(BM_IpoptIteration)
+    ->Apply(stats)
+    ->Args({25, 4})->Args({50, 4})->Args({100, 4})->Args({200, 4})
+    ->Args({100, 0})->Args({100, 5})->Args({100, 10})->Args({100, 20})->Args({100, 40})
+    ->Unit(benchmark::kMillisecond);
+
+// The cold solve of `quadnav solve` on each bundled course from its A* guess.
+void BM_ColdSolve(benchmark::State& state) {
+  static const char* const names[] = {"default", "rotated", "flyover", "narrow10", "maze"};
+  const Course c = course(names[state.range(0)]);
+  const PlanResult plan = planCourse(c, PlannerOptions{});
+  MultipleShootingProblem problem(c, OcpOptions{});
+  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = problem.pack(courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps));
+  IpoptSolver solver;
+  SolveResult r;
+  for (auto _ : state) r = solver.solve(problem, start, SolveRequest{200, false});
+  state.SetLabel(names[state.range(0)]);
+  state.counters["iterations"] = r.iterations;
+  state.counters["converged"] = r.converged();
+}
+BENCHMARK(BM_ColdSolve)->Apply(stats)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

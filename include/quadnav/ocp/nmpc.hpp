@@ -1,0 +1,60 @@
+#pragma once
+// Nonlinear MPC by repeated multiple-shooting solves: warm start from the shifted previous
+// primal–dual solution and a shrinking (or fixed receding) horizon.
+#include <memory>
+
+#include "quadnav/course/course.hpp"
+#include "quadnav/ocp/multiple_shooting_problem.hpp"
+#include "quadnav/solvers/nlp.hpp"
+
+namespace quadnav {
+
+enum class HorizonMode {
+  kShrinking,  ///< the horizon ends at T_t + T_e (the design), never shorter than min_horizon
+  kReceding,   ///< a fixed number of intervals, receding_length
+};
+
+struct NmpcOptions {
+  OcpOptions ocp;
+  HorizonMode horizon = HorizonMode::kShrinking;
+  int min_horizon = 10;        ///< intervals; the shrinking horizon stops shrinking here
+  int receding_length = 30;    ///< intervals of the receding horizon
+  int cold_max_iterations = 45;
+  int warm_max_iterations = 20;
+  bool warm_start = true;      ///< shift the previous primal and dual solution
+};
+
+/// One NMPC solve: the solver's answer and the plan it gives.
+struct NmpcStep {
+  SolveResult result;     ///< status, iterations, time, objective, violation
+  Trajectory plan;        ///< predicted states and inputs from the returned point
+  int horizon = 0;        ///< intervals of this solve
+  bool warm = false;      ///< whether it was warm started
+};
+
+class Nmpc {
+ public:
+  Nmpc(const Course& course, const NmpcOptions& options, NlpSolver& solver);
+
+  /// Intervals of the solve made at control step j.
+  int horizonAt(int j) const;
+  /// Solves at control step j (time j·T_s) from the state estimate x and parameters θ.
+  /// The first call, or one after reset(), starts cold from `guess` (which must cover at least
+  /// horizonAt(j) intervals: it is cut or padded with its last state); later calls shift the
+  /// previous solution. The returned step's plan starts at x.
+  NmpcStep solve(int j, const State& x, const Params& theta, const Trajectory* guess = nullptr);
+  /// Forgets the previous solution (the next solve is cold).
+  void reset() { has_previous_ = false; }
+  const MultipleShootingProblem& problem() const { return problem_; }
+
+ private:
+  const Course& course_;
+  NmpcOptions opt_;
+  NlpSolver& solver_;
+  MultipleShootingProblem problem_;
+  PrimalDual previous_;
+  int previous_N_ = 0;
+  bool has_previous_ = false;
+};
+
+}  // namespace quadnav

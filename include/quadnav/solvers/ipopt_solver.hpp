@@ -1,0 +1,48 @@
+#pragma once
+// The interior-point backend: IPOPT (Debian's 3.11 with MUMPS) behind NlpSolver.
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "quadnav/solvers/nlp.hpp"
+
+namespace quadnav {
+
+/// IPOPT options as ordered key/value text; each value's type (integer, number, string) is
+/// taken from IPOPT's own registry, so "tol=1e-8" and "max_iter=100" both work.
+using IpoptOptionList = std::vector<std::pair<std::string, std::string>>;
+
+struct IpoptSettings {
+  /// Applied to every solve (the defaults of docs/ocp.md, then the user's overrides).
+  IpoptOptionList options;
+  /// Applied on top of `options` when a solve is warm started.
+  IpoptOptionList warm_options;
+};
+
+/// Defaults from Table II of the design: tol = constr_viol_tol = compl_inf_tol = 1e-3, adaptive
+/// μ, exact Hessian, MUMPS with pivot order 6 and no scaling, silent; warm starts with
+/// multipliers, bound pushes 1e-6 and μ_init 1e-4.
+IpoptSettings defaultIpoptSettings();
+
+/// Parses "key=value" (as given to --ipopt); throws std::invalid_argument naming the text.
+std::pair<std::string, std::string> parseIpoptOption(const std::string& text);
+
+class IpoptSolver : public NlpSolver {
+ public:
+  /// Validates every option against IPOPT's registry; throws std::invalid_argument naming the
+  /// first bad key or value.
+  explicit IpoptSolver(IpoptSettings settings = defaultIpoptSettings());
+  ~IpoptSolver() override;
+  std::string name() const override { return "ipopt"; }
+  SolveResult solve(const SparseNlp& nlp, const PrimalDual& start,
+                    const SolveRequest& request) override;
+  const IpoptSettings& settings() const { return settings_; }
+
+ private:
+  struct Impl;
+  IpoptSettings settings_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace quadnav

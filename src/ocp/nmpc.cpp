@@ -1,0 +1,48 @@
+#include "quadnav/ocp/nmpc.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace quadnav {
+
+Nmpc::Nmpc(const Course& course, const NmpcOptions& options, NlpSolver& solver)
+    : course_(course), opt_(options), solver_(solver), problem_(course, options.ocp) {}
+
+int Nmpc::horizonAt(int j) const {
+  if (opt_.horizon == HorizonMode::kReceding) return std::max(1, opt_.receding_length);
+  return std::max({course_.timing.totalSteps() - j, opt_.min_horizon, 1});
+}
+
+NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajectory* guess) {
+  NmpcStep step;
+  step.horizon = horizonAt(j);
+  problem_.configure(step.horizon, j * course_.timing.sample_time, x, theta);
+  PrimalDual start;
+  SolveRequest req;
+  if (has_previous_) {
+    start = problem_.shift(previous_, previous_N_);
+    req.warm_start = opt_.warm_start;
+    req.max_iterations = opt_.warm_max_iterations;
+  } else {
+    if (!guess) throw std::invalid_argument("Nmpc::solve: a cold solve needs an initial guess");
+    start.z = problem_.pack(*guess);
+    req.max_iterations = opt_.cold_max_iterations;
+  }
+  if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
+  step.warm = req.warm_start && start.hasDuals();
+  step.result = solver_.solve(problem_, start, req);
+  step.plan = problem_.unpack(step.result.solution.z);
+  // Keep the returned point (the last iterate when capped) to warm start the next step, unless
+  // it is unusable; then the next step shifts the last usable one again.
+  if (step.result.solution.z.allFinite() && step.result.status != SolveStatus::kFailure) {
+    previous_ = step.result.solution;
+    previous_N_ = step.horizon;
+    has_previous_ = true;
+  } else if (has_previous_) {
+    previous_ = start;
+    previous_N_ = step.horizon;
+  }
+  return step;
+}
+
+}  // namespace quadnav

@@ -1,0 +1,111 @@
+#include <gtest/gtest.h>
+
+#include "quadnav/course/course_reader.hpp"
+#include "quadnav/model/discrete_model.hpp"
+#include "quadnav/ocp/nmpc.hpp"
+#include "quadnav/ocp/solution_check.hpp"
+#include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+
+namespace quadnav {
+namespace {
+
+Course course(const std::string& name) {
+  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
+}
+
+Trajectory astarGuess(const Course& c) {
+  const PlanResult plan = planCourse(c, PlannerOptions{});
+  EXPECT_TRUE(plan.solved());
+  return courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
+}
+
+// The open-loop solve of `quadnav solve` on every bundled course: converged, and collision free
+// and inside the terminal window when re-simulated densely between the nodes.
+class CourseSolve : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CourseSolve, ConvergesAndHoldsOnDenseResimulation) {
+  const Course c = course(GetParam());
+  MultipleShootingProblem problem(c, OcpOptions{});
+  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = problem.pack(astarGuess(c));
+  IpoptSolver solver;
+  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
+  ASSERT_TRUE(r.converged()) << r.solver_status;
+  EXPECT_LT(r.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.clearance.collisionFree())
+      << chk.clearance.first_violation->what << " at " << chk.clearance.first_violation->t
+      << " s, depth " << chk.clearance.first_violation->depth;
+  EXPECT_TRUE(chk.terminal_ok) << "excess " << chk.terminal_excess;
+  EXPECT_LT(chk.max_defect, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Courses, CourseSolve,
+                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
+
+TEST(CourseSolve, EffortWeightZeroWorks) {
+  const Course c = course("default");
+  OcpOptions o;
+  o.effort_weight = 0.0;
+  MultipleShootingProblem problem(c, o);
+  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = problem.pack(astarGuess(c));
+  IpoptSolver solver;
+  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
+  ASSERT_TRUE(r.converged()) << r.solver_status;
+  EXPECT_TRUE(checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0).ok());
+}
+
+TEST(CourseSolve, SoftThrustLimitIsRespectedOrPenalised) {
+  Course c = course("default");
+  c.vehicle.limits.total_thrust_max = 1.95;  // hover needs 1.892 N
+  MultipleShootingProblem problem(c, OcpOptions{});
+  ASSERT_TRUE(problem.thrustLimitActive());
+  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = problem.pack(astarGuess(c));
+  IpoptSolver solver;
+  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
+  ASSERT_TRUE(r.converged()) << r.solver_status;
+  const SolutionCheck chk = checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0);
+  // The exact penalty keeps the total within the limit up to the solver tolerance.
+  EXPECT_LT(chk.thrust_excess, 1e-2);
+  EXPECT_TRUE(chk.ok());
+}
+
+// The shrinking-horizon NMPC on the nominal model with exact state feedback: warm starts are
+// cheaper than the cold solve, and the loop ends in the terminal window.
+TEST(Nmpc, NominalShrinkingHorizonLoopReachesTheTarget) {
+  const Course c = course("default");
+  IpoptSolver solver;
+  NmpcOptions opt;
+  Nmpc mpc(c, opt, solver);
+  const Trajectory guess = astarGuess(c);
+  State x = c.start.state();
+  const int steps = c.timing.totalSteps();
+  int cold_iterations = 0, warm_iterations = 0, warm_steps = 0;
+  for (int j = 0; j < steps; ++j) {
+    const NmpcStep s = mpc.solve(j, x, c.vehicle.params, &guess);
+    EXPECT_EQ(s.horizon, std::max(steps - j, opt.min_horizon));
+    ASSERT_NE(s.result.status, SolveStatus::kFailure) << "step " << j;
+    if (j == 0) {
+      EXPECT_FALSE(s.warm);
+      cold_iterations = s.result.iterations;
+    } else {
+      EXPECT_TRUE(s.warm);
+      warm_iterations += s.result.iterations;
+      ++warm_steps;
+    }
+    x = discreteStep<double, double>(x, s.plan.u[0], c.vehicle.params, c.timing.sample_time);
+    if (j + 1 >= c.timing.targetSteps()) {
+      EXPECT_LE((x.head<3>() - c.target.position).cwiseAbs().maxCoeff(), c.target.tolerance) << j;
+    }
+  }
+  EXPECT_LT(static_cast<double>(warm_iterations) / warm_steps, 0.5 * cold_iterations);
+}
+
+}  // namespace
+}  // namespace quadnav
