@@ -40,6 +40,11 @@ add_library(quadnav_core
   src/report/files.cpp
   src/report/csv.cpp
   src/report/log.cpp
+  src/estimation/ekf.cpp
+  src/sim/plant.cpp
+  src/sim/flight_check.cpp
+  src/sim/closed_loop.cpp
+  src/sim/identification.cpp
 )
 target_include_directories(quadnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
@@ -56,8 +61,10 @@ add_executable(quadnav
   app/cmd_check.cpp
   app/cmd_plan.cpp
   app/cmd_solve.cpp
+  app/cmd_fly.cpp
 )
 target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
+target_compile_definitions(quadnav PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(quadnav PRIVATE ${QUADNAV_WARNINGS})
 set_target_properties(quadnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 .PHONY: run test setup build bench clean
 
 run: build
-	./$(BUILD)/quadnav plan courses/default.json --out $(BUILD)/run/path.csv
+	./$(BUILD)/quadnav fly courses/default.json --perturb 0.2 --seed 1 --out $(BUILD)/run
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
@@ -21,6 +21,8 @@ bench: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_BUILD_BENCH=ON
 	cmake --build $(BUILD) -j$(JOBS)
 	./$(BUILD)/bench/bench_planner
+	./$(BUILD)/bench/bench_ocp
+	bench/bench_closed_loop.sh $(BUILD)/quadnav
 
 clean:
 	rm -rf $(BUILD)

@@ -24,5 +24,6 @@ using Action = std::function<int()>;
 void addCheckCommand(CLI::App& app, Action& action);
 void addPlanCommand(CLI::App& app, Action& action);
 void addSolveCommand(CLI::App& app, Action& action);
+void addFlyCommand(CLI::App& app, Action& action);
 
 }  // namespace quadnav::app

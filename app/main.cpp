@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   addCheckCommand(app, action);
   addPlanCommand(app, action);
   addSolveCommand(app, action);
+  addFlyCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

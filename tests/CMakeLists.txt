@@ -13,6 +13,8 @@ add_executable(quadnav_tests
   ocp/test_multiple_shooting_problem.cpp
   ocp/test_course_solves.cpp
   solvers/test_ipopt_solver.cpp
+  estimation/test_ekf.cpp
+  sim/test_closed_loop.cpp
 )
 target_link_libraries(quadnav_tests PRIVATE quadnav_core quadnav_ipopt GTest::gtest GTest::gtest_main)
 target_compile_definitions(quadnav_tests PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -197,7 +197,7 @@ IpoptSettings defaultIpoptSettings() {
       {"dual_inf_tol", "1e-3"},
       {"acceptable_tol", "1e-2"},
       {"acceptable_iter", "5"},
-      {"mu_strategy", "adaptive"},
+      {"mu_strategy", "monotone"},
       {"hessian_approximation", "exact"},
       {"linear_solver", "mumps"},
       {"mumps_pivot_order", "6"},

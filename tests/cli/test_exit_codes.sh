@@ -57,6 +57,30 @@ expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --ipopt tol --out 
 [ -e "$tmp/bad" ] && { echo "FAIL: output written for bad options"; fail=1; }
 expect 1 "did not converge" -- "$Q" solve "$C/default.json" --max-iter 2
 expect 1 "no collision-free path" -- "$Q" solve "$tmp/blocked.json"
-for sub in check plan solve; do expect 0 "Usage" -- "$Q" $sub --help; done
+# Fly: the closed loop's files (spec/outputs.md) and exit codes.
+expect 0 "SUCCESS" -- "$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --out "$tmp/f"
+for f in plant.csv steps.csv summary.json path.csv plan0.csv; do [ -s "$tmp/f/$f" ] || { echo "FAIL: fly wrote no $f"; fail=1; }; done
+head -1 "$tmp/f/plant.csv" | grep -qx 't,px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r,u1,u2,u3,u4' || { echo "FAIL: plant.csv header"; fail=1; }
+[ "$(wc -l < "$tmp/f/plant.csv")" -eq 1002 ] || { echo "FAIL: plant.csv has a row per sub-step and t = 0"; fail=1; }
+head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_arm,th_Ixx,th_Iyy,th_Izz,th_yaw_coeff,th_thrust_gain,th_drag,th_gravity,u1,u2,u3,u4,status,iterations,solve_time_s,fallback' || { echo "FAIL: steps.csv header"; fail=1; }
+python3 - "$tmp/f/summary.json" <<'PY' || fail=1
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["success"] is True and s["failures"] == [] and isinstance(s["reached_at_s"], float)
+for k in ["min_clearance_m", "effort", "max_total_thrust"]: assert isinstance(s[k], float), k
+for k in ["total_s", "step_median_s", "step_p99_s", "step_max_s"]: assert isinstance(s["compute"][k], float), k
+assert isinstance(s["compute"]["fallbacks"], int) and s["seed"] == 3
+assert set(s["params_true"]) == set(s["params_estimated"]) and len(s["params_true"]) == 9
+PY
+# Same seed, same flight, bit for bit.
+"$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --out "$tmp/f2" >/dev/null 2>&1
+cmp -s "$tmp/f/plant.csv" "$tmp/f2/plant.csv" || { echo "FAIL: same seed, different plant.csv"; fail=1; }
+expect 2 "" -- "$Q" fly "$C/default.json" --perturb 2
+expect 2 "--noise loud" -- "$Q" fly "$C/default.json" --noise loud --out "$tmp/bad2"
+[ -e "$tmp/bad2" ] && { echo "FAIL: output written for a bad option"; fail=1; }
+expect 2 "unknown key" -- "$Q" fly "$tmp/typo.json" --out "$tmp/bad3"
+[ -e "$tmp/bad3" ] && { echo "FAIL: output written for a bad course"; fail=1; }
+expect 1 "no collision-free path" -- "$Q" fly "$tmp/blocked.json" --out "$tmp/blocked"
+for sub in check plan solve fly; do expect 0 "Usage" -- "$Q" $sub --help; done
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

@@ -20,9 +20,10 @@ struct IpoptSettings {
   IpoptOptionList warm_options;
 };
 
-/// Defaults from Table II of the design: tol = constr_viol_tol = compl_inf_tol = 1e-3, adaptive
-/// μ, exact Hessian, MUMPS with pivot order 6 and no scaling, silent; warm starts with
-/// multipliers, bound pushes 1e-6 and μ_init 1e-4.
+/// Defaults from Table II of the design (tol = constr_viol_tol = compl_inf_tol = 1e-3, exact
+/// Hessian, MUMPS with pivot order 6 and no scaling, silent) except monotone μ (measured faster
+/// than the design's adaptive μ, docs/ocp.md); warm starts with multipliers, bound pushes 1e-6
+/// and μ_init 1e-4.
 IpoptSettings defaultIpoptSettings();
 
 /// Parses "key=value" (as given to --ipopt); throws std::invalid_argument naming the text.

@@ -1,0 +1,75 @@
+#pragma once
+// Extended Kalman filter on the augmented state [x; θ] ∈ R^21: the 12 vehicle states and the
+// 9 parameters of spec/model.md, the parameters as a random walk.
+#include <Eigen/Core>
+
+#include "quadnav/model/parameters.hpp"
+
+namespace quadnav {
+
+inline constexpr int kNaug = kNx + kNtheta;  ///< 21
+using AugVector = Eigen::Matrix<double, kNaug, 1>;
+using AugMatrix = Eigen::Matrix<double, kNaug, kNaug>;
+
+/// Standard deviations of the measurement noise per group (spec/model.md: the whole state is
+/// measured every T_s with additive zero-mean Gaussian noise).
+struct MeasurementNoise {
+  double position = 0.005;  ///< m
+  double angle = 0.002;     ///< rad
+  double velocity = 0.01;   ///< m/s
+  double rate = 0.005;      ///< rad/s
+  /// The 12 standard deviations in state order.
+  State stddev() const;
+  MeasurementNoise scaled(double k) const;
+};
+
+struct EkfOptions {
+  MeasurementNoise measurement;  ///< what the filter assumes (R)
+  /// Process noise per step on the vehicle states (Q_x), per group as in MeasurementNoise.
+  MeasurementNoise process{1e-4, 1e-4, 2e-3, 5e-3};
+  /// Random-walk standard deviation per step of each parameter, relative to its nominal value.
+  double param_walk = 2e-3;
+  /// Initial standard deviation of each parameter relative to nominal: ±20 % uniform has a
+  /// standard deviation of 0.2/√3 ≈ 0.115.
+  double param_initial = 0.2 / 1.7320508075688772;
+  /// Whether gravity is estimated (it is not perturbed unless asked).
+  bool estimate_gravity = false;
+  /// Parameter estimates are kept within [min_ratio, max_ratio] × nominal (physically valid).
+  double min_ratio = 0.3;
+  double max_ratio = 3.0;
+};
+
+/// EKF with discrete prediction through the RK4 step (its 21×21 Jacobian by forward-mode AD),
+/// Joseph-form update and a symmetrised covariance. No allocation after construction.
+class Ekf {
+ public:
+  /// x0, θ0: initial estimate (θ0 also the nominal for relative noise); dt: step [s].
+  Ekf(const State& x0, const Params& theta0, const EkfOptions& options, double dt);
+
+  /// x⁻ = RK4(x, u, θ), θ⁻ = θ; P⁻ = F P Fᵀ + Q.
+  void predict(const Input& u);
+  /// Measurement update with the full-state measurement y; returns false, changing nothing,
+  /// when y has a non-finite entry (the measurement is rejected).
+  bool update(const State& y);
+
+  State state() const { return s_.head<kNx>(); }
+  Params params() const { return s_.tail<kNtheta>(); }
+  const AugMatrix& covariance() const { return P_; }
+  /// Standard deviations of the parameter estimates.
+  Params paramStddev() const;
+  int rejected() const { return rejected_; }
+
+ private:
+  void clampParams();
+
+  EkfOptions opt_;
+  double dt_;
+  Params nominal_;
+  AugVector s_;
+  AugMatrix P_;
+  AugMatrix Q_;
+  Eigen::Matrix<double, kNx, kNx> R_;
+  int rejected_ = 0;
+};
+
+}  // namespace quadnav

@@ -1,0 +1,58 @@
+#pragma once
+// The simulated true vehicle, its perturbed parameters and its sensors.
+#include <random>
+#include <vector>
+
+#include "quadnav/course/course.hpp"
+#include "quadnav/estimation/ekf.hpp"
+
+namespace quadnav {
+
+/// Parameters drawn as spec/model.md's "p % perturbation": each of parameters 1–8 uniformly in
+/// nominal·[1 − p, 1 + p]; gravity too when `gravity` is set.
+Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool gravity = false);
+
+/// Everything the plant recorded: the state at t = 0 and after every sub-step, and the input
+/// applied on the interval that starts at each sample (spec/outputs.md, plant.csv).
+struct PlantRecord {
+  std::vector<double> t;
+  std::vector<State> x;
+  std::vector<Input> u;
+  std::vector<Eigen::Vector3d> positions() const;
+};
+
+/// The true vehicle: integrates spec/model.md with its own parameters, `substeps` RK4 steps per
+/// control period, the input held over the period.
+class Plant {
+ public:
+  Plant(const State& x0, const Params& theta, double dt, int substeps);
+  /// Applies u for one control period and records every sub-step.
+  void step(const Input& u);
+  const State& state() const { return x_; }
+  double time() const { return t_; }
+  const Params& params() const { return theta_; }
+  const PlantRecord& record() const { return rec_; }
+
+ private:
+  State x_;
+  Params theta_;
+  double dt_;
+  int substeps_;
+  double t_ = 0.0;
+  int steps_ = 0;
+  PlantRecord rec_;
+};
+
+/// Full-state measurement with additive Gaussian noise (deterministic for a seed).
+class Sensor {
+ public:
+  Sensor(const MeasurementNoise& noise, std::uint64_t seed) : std_(noise.stddev()), rng_(seed) {}
+  State measure(const State& x);
+
+ private:
+  State std_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace quadnav

@@ -1,0 +1,85 @@
+#include "quadnav/estimation/ekf.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+
+#include "quadnav/model/discrete_model.hpp"
+
+namespace quadnav {
+
+State MeasurementNoise::stddev() const {
+  State s;
+  s << Eigen::Vector3d::Constant(position), Eigen::Vector3d::Constant(angle),
+      Eigen::Vector3d::Constant(velocity), Eigen::Vector3d::Constant(rate);
+  return s;
+}
+
+MeasurementNoise MeasurementNoise::scaled(double k) const {
+  return {position * k, angle * k, velocity * k, rate * k};
+}
+
+Ekf::Ekf(const State& x0, const Params& theta0, const EkfOptions& options, double dt)
+    : opt_(options), dt_(dt), nominal_(theta0) {
+  s_ << x0, theta0;
+  P_.setZero();
+  Q_.setZero();
+  const State r = opt_.measurement.stddev(), q = opt_.process.stddev();
+  R_ = r.cwiseProduct(r).asDiagonal();
+  P_.topLeftCorner<kNx, kNx>() = R_;
+  Q_.topLeftCorner<kNx, kNx>() = q.cwiseProduct(q).asDiagonal();
+  for (int i = 0; i < kNtheta; ++i) {
+    const bool fixed = i == kGravity && !opt_.estimate_gravity;
+    const double p0 = fixed ? 0.0 : opt_.param_initial * theta0[i];
+    const double w = fixed ? 0.0 : opt_.param_walk * theta0[i];
+    // A tiny floor keeps P positive definite when a parameter is held fixed.
+    P_(kNx + i, kNx + i) = std::max(p0 * p0, 1e-18 * theta0[i] * theta0[i]);
+    Q_(kNx + i, kNx + i) = w * w;
+  }
+}
+
+void Ekf::predict(const Input& u) {
+  StateJacobian Jxu;
+  ParamJacobian Jth;
+  const State x = s_.head<kNx>();
+  const Params th = s_.tail<kNtheta>();
+  const State xn = discreteStepFullJacobian(x, u, th, dt_, Jxu, Jth);
+  AugMatrix F = AugMatrix::Identity();
+  F.topLeftCorner<kNx, kNx>() = Jxu.leftCols<kNx>();
+  F.topRightCorner<kNx, kNtheta>() = Jth;
+  s_.head<kNx>() = xn;
+  P_ = F * P_ * F.transpose() + Q_;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+}
+
+bool Ekf::update(const State& y) {
+  if (!y.allFinite()) {
+    ++rejected_;
+    return false;
+  }
+  // H = [I 0]: S = P_xx + R, K = P H^T S^-1 (21×12).
+  const Eigen::Matrix<double, kNx, kNx> S = P_.topLeftCorner<kNx, kNx>() + R_;
+  const Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> llt(S);
+  if (llt.info() != Eigen::Success) {
+    ++rejected_;
+    return false;
+  }
+  const Eigen::Matrix<double, kNaug, kNx> PHt = P_.leftCols<kNx>();
+  const Eigen::Matrix<double, kNaug, kNx> K = llt.solve(PHt.transpose()).transpose();
+  s_ += K * (y - s_.head<kNx>());
+  // Joseph form: P = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
+  AugMatrix IKH = AugMatrix::Identity();
+  IKH.leftCols<kNx>() -= K;
+  P_ = IKH * P_ * IKH.transpose() + K * R_ * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  clampParams();
+  return true;
+}
+
+Params Ekf::paramStddev() const { return P_.diagonal().tail<kNtheta>().cwiseSqrt(); }
+
+void Ekf::clampParams() {
+  for (int i = 0; i < kNtheta; ++i)
+    s_[kNx + i] = std::clamp(s_[kNx + i], opt_.min_ratio * nominal_[i], opt_.max_ratio * nominal_[i]);
+}
+
+}  // namespace quadnav

@@ -1,0 +1,127 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "quadnav/estimation/ekf.hpp"
+#include "quadnav/model/discrete_model.hpp"
+#include "quadnav/sim/plant.hpp"
+
+namespace quadnav {
+namespace {
+
+// A hovering plant with a small rate excitation, true parameters 10 % off nominal.
+struct HoverRun {
+  Params nominal = nominalParams();
+  Params truth;
+  HoverRun() {
+    truth = nominal;
+    truth[kMass] *= 1.1;
+    truth[kThrustGain] *= 0.95;
+  }
+  Input input(int k, const State& x) const {
+    // Hover thrust of the truth, plus a tiny attitude-stabilising PD on roll/pitch/yaw so the
+    // run stays near hover for its whole length, plus excitation.
+    const double uh = hoverThrust(truth);
+    const double r = -0.02 * x[3] - 0.004 * x[9], p = -0.02 * x[4] - 0.004 * x[10];
+    const double y = -0.02 * x[5] - 0.01 * x[11];
+    const double e = 0.01 * std::sin(0.3 * k);
+    const double lift = 0.5 * x[8] + 0.2 * (x[2] + 1.0);
+    return Input(uh + r + p - y + e + lift, uh - r + p + y + lift, uh - r - p - y - e + lift,
+                 uh + r - p + y + lift);
+  }
+};
+
+TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
+  HoverRun run;
+  State x = State::Zero();
+  x[2] = -1.0;
+  Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
+  Sensor sensor(MeasurementNoise{}, 3);
+  for (int k = 0; k < 1000; ++k) {
+    ASSERT_TRUE(ekf.update(sensor.measure(x)));
+    const Input u = run.input(k, ekf.state());
+    ekf.predict(u);
+    x = rk4Steps([&](const State& s, const Input& v) { return dynamics(s, v, run.truth); }, x, u,
+                 0.1, 10);
+    const AugMatrix& P = ekf.covariance();
+    ASSERT_TRUE(P.allFinite()) << k;
+    ASSERT_EQ(P, P.transpose()) << k;
+    if (k % 50 == 0) {
+      const double min_eig = Eigen::SelfAdjointEigenSolver<AugMatrix>(P).eigenvalues().minCoeff();
+      ASSERT_GT(min_eig, 0.0) << "step " << k;
+    }
+  }
+  EXPECT_LT((ekf.state() - x).head<3>().norm(), 0.05);
+  for (int i = 0; i < kNtheta; ++i) EXPECT_GT(ekf.params()[i], 0.0);
+}
+
+TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
+  HoverRun run;
+  State x = State::Zero();
+  x[2] = -1.0;
+  Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
+  Sensor sensor(MeasurementNoise{}, 5);
+  std::vector<State> xs;
+  std::vector<Input> us;
+  for (int k = 0; k < 300; ++k) {
+    ekf.update(sensor.measure(x));
+    const Input u = run.input(k, ekf.state());
+    ekf.predict(u);
+    xs.push_back(x);
+    us.push_back(u);
+    x = rk4Steps([&](const State& s, const Input& v) { return dynamics(s, v, run.truth); }, x, u,
+                 0.1, 10);
+  }
+  xs.push_back(x);
+  const Params est = ekf.params();
+  const double ratio_true = run.truth[kThrustGain] / run.truth[kMass];
+  const double ratio_est = est[kThrustGain] / est[kMass];
+  const double ratio_nom = run.nominal[kThrustGain] / run.nominal[kMass];
+  EXPECT_LT(std::abs(ratio_est / ratio_true - 1.0), 0.25 * std::abs(ratio_nom / ratio_true - 1.0));
+  // One-step and 1-s (10-step) open-loop prediction error over the last 100 steps.
+  auto error = [&](const Params& th, int horizon) {
+    double e = 0.0;
+    for (std::size_t k = 200; k + horizon < xs.size(); ++k) {
+      State p = xs[k];
+      for (int h = 0; h < horizon; ++h) p = discreteStep<double, double>(p, us[k + h], th, 0.1);
+      e += (p - xs[k + horizon]).head<9>().norm();
+    }
+    return e;
+  };
+  EXPECT_LT(error(est, 1), 0.5 * error(run.nominal, 1));
+  EXPECT_LT(error(est, 10), 0.5 * error(run.nominal, 10));
+}
+
+TEST(Ekf, RejectsNonFiniteMeasurements) {
+  Ekf ekf(State::Zero(), nominalParams(), EkfOptions{}, 0.1);
+  const State before = ekf.state();
+  const AugMatrix P = ekf.covariance();
+  State y = State::Zero();
+  y[4] = std::nan("");
+  EXPECT_FALSE(ekf.update(y));
+  y[4] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(ekf.update(y));
+  EXPECT_EQ(ekf.state(), before);
+  EXPECT_EQ(ekf.covariance(), P);
+  EXPECT_EQ(ekf.rejected(), 2);
+  EXPECT_TRUE(ekf.update(State::Zero()));
+}
+
+TEST(Perturbation, DrawsWithinTheRangeAndLeavesGravity) {
+  std::mt19937_64 rng(9);
+  const Params nom = nominalParams();
+  for (int t = 0; t < 100; ++t) {
+    const Params p = perturbParams(nom, 0.2, rng);
+    for (int i = 0; i < kNtheta - 1; ++i) {
+      EXPECT_GE(p[i], 0.8 * nom[i]);
+      EXPECT_LE(p[i], 1.2 * nom[i]);
+    }
+    EXPECT_EQ(p[kGravity], nom[kGravity]);
+  }
+  std::mt19937_64 a(4), b(4);
+  EXPECT_EQ(perturbParams(nom, 0.2, a), perturbParams(nom, 0.2, b));
+}
+
+}  // namespace
+}  // namespace quadnav
