@@ -28,6 +28,7 @@ add_library(quadnav_core
   src/course/course_reader.cpp
   src/course/geometry.cpp
   src/course/trajectory_check.cpp
+  src/course/generator.cpp
   src/planning/occupancy_grid.cpp
   src/planning/astar.cpp
   src/planning/path.cpp
@@ -62,6 +63,8 @@ add_executable(quadnav
   app/cmd_plan.cpp
   app/cmd_solve.cpp
   app/cmd_fly.cpp
+  app/cmd_generate.cpp
+  app/cmd_verify.cpp
 )
 target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
 target_compile_definitions(quadnav PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

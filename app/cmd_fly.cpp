@@ -1,12 +1,13 @@
 // `quadnav fly [COURSE] [--perturb P] [--seed S] [--out DIR]`: the closed loop, end to end.
+#include <unistd.h>
+
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "commands.hpp"
 #include "control_options.hpp"
@@ -43,27 +44,6 @@ std::string defaultCoursePath() {
   return std::string(QUADNAV_SOURCE_DIR) + "/courses/default.json";
 }
 
-MeasurementNoise parseNoise(const std::string& s) {
-  if (s == "none") return MeasurementNoise{}.scaled(0.0);
-  if (s == "default") return MeasurementNoise{};
-  try {
-    std::size_t used = 0;
-    const double k = std::stod(s, &used);
-    if (used == s.size() && k >= 0.0) return MeasurementNoise{}.scaled(k);
-  } catch (const std::exception&) {
-  }
-  throw UsageError("--noise " + s + ": expected none, default or a scale factor >= 0");
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
 std::string stepsCsv(const FlightResult& r) {
   std::string s = "t";
   for (const char* pre : {"y_", "est_"})
@@ -81,7 +61,8 @@ std::string stepsCsv(const FlightResult& r) {
     s += "," + std::string(toString(l.status)) + "," + std::to_string(l.iterations) + "," +
          formatNumber(l.solve_time_s) + "," + (l.fallback ? "1" : "0");
     for (int i = 0; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
-    s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," + formatNumber(l.step_time_s) + "\n";
+    s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," +
+         formatNumber(l.step_time_s) + "\n";
   }
   return s;
 }
@@ -117,13 +98,7 @@ int runFly(FlyArgs a) {
     throw UsageError(e.what());
   }
 
-  Params truth = c.true_vehicle.params;
-  if (a.perturb >= 0.0) {
-    // The perturbation has its own stream, so the same seed gives the same vehicle whatever
-    // the noise settings.
-    std::mt19937_64 rng(a.seed * 0x2545F4914F6CDD1DULL + 7);
-    truth = perturbParams(c.vehicle.params, a.perturb, rng, a.perturb_gravity);
-  }
+  const Params truth = flightParams(c, a.perturb, a.perturb_gravity, a.seed);
 
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
@@ -133,7 +108,8 @@ int runFly(FlyArgs a) {
     std::cerr << a.course << ": " << why << "\n";
     return kExitMissionFailed;
   }
-  const double plan_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double plan_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, solver);
   const double total_s = plan_s + r.compute_total_s;
 
@@ -145,34 +121,39 @@ int runFly(FlyArgs a) {
   // Console summary.
   std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
               c.name.c_str(), static_cast<int>(r.steps.size()), c.timing.sample_time,
-              a.perturb >= 0 ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
-                             : (c.has_true_vehicle ? "course true_vehicle" : "none"),
+              a.perturb >= 0
+                  ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
+                  : (c.has_true_vehicle ? "course true_vehicle" : "none"),
               static_cast<unsigned long long>(a.seed), a.noise.c_str());
   if (v.success)
     std::printf("result   SUCCESS: reached at t = %.2f s, held through %.2f s\n", *v.reached_at_s,
                 c.timing.target_time + c.timing.hold_time);
   else
     for (const auto& f : v.failures) std::printf("result   FAILED: %s\n", f.c_str());
-  std::printf("flight   min clearance %.4f m, max target error in window %.4f m, effort %.4g N^2, "
-              "max total thrust %.3f N\n",
-              v.clearance.min_clearance, v.max_target_error, v.effort, v.max_total_thrust);
-  std::printf("compute  total %.3f s (A* %.3f s), per step median %.1f ms, p99 %.1f ms, max %.1f ms; "
-              "fallbacks %d, capped iterates applied %d\n",
-              total_s, plan_s, 1e3 * percentile(step_times, 0.5), 1e3 * percentile(step_times, 0.99),
-              1e3 * percentile(step_times, 1.0), r.fallbacks, r.capped_applied);
+  std::printf(
+      "flight   min clearance %.4f m, max target error in window %.4f m, effort %.4g N^2, "
+      "max total thrust %.3f N\n",
+      v.clearance.min_clearance, v.max_target_error, v.effort, v.max_total_thrust);
+  std::printf(
+      "compute  total %.3f s (A* %.3f s), per step median %.1f ms, p99 %.1f ms, max %.1f ms; "
+      "fallbacks %d, capped iterates applied %d\n",
+      total_s, plan_s, 1e3 * percentile(step_times, 0.5), 1e3 * percentile(step_times, 0.99),
+      1e3 * percentile(step_times, 1.0), r.fallbacks, r.capped_applied);
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNtheta; ++i)
-    std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(), truth[i],
-                th_hat[i], 100.0 * (th_hat[i] / truth[i] - 1.0));
+    std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(),
+                truth[i], th_hat[i], 100.0 * (th_hat[i] / truth[i] - 1.0));
   // Identification judged by what matters: combinations that enter f, and prediction error
   // on the true trajectory at the control steps.
-  const auto comb_true = identifiableCombinations(truth), comb_hat = identifiableCombinations(th_hat),
+  const auto comb_true = identifiableCombinations(truth),
+             comb_hat = identifiableCombinations(th_hat),
              comb_nom = identifiableCombinations(c.vehicle.params);
   nlohmann::json ident = nlohmann::json::object();
   std::printf("identifiable combinations     true    estimated  (nominal error)\n");
   for (std::size_t i = 0; i < comb_true.size(); ++i) {
-    std::printf("         %-26s %10.5g %+7.2f%%  (%+7.2f%%)\n", std::string(kIdentifiableNames[i]).c_str(),
-                comb_true[i], 100.0 * (comb_hat[i] / comb_true[i] - 1.0),
+    std::printf("         %-26s %10.5g %+7.2f%%  (%+7.2f%%)\n",
+                std::string(kIdentifiableNames[i]).c_str(), comb_true[i],
+                100.0 * (comb_hat[i] / comb_true[i] - 1.0),
                 100.0 * (comb_nom[i] / comb_true[i] - 1.0));
     ident[std::string(kIdentifiableNames[i])] = {
         {"true", comb_true[i]}, {"estimated", comb_hat[i]}, {"nominal", comb_nom[i]}};
@@ -189,8 +170,10 @@ int runFly(FlyArgs a) {
                e1n = predictionError(xs, us, c.vehicle.params, c.timing.sample_time, 1),
                e10h = predictionError(xs, us, th_hat, c.timing.sample_time, one_second),
                e10n = predictionError(xs, us, c.vehicle.params, c.timing.sample_time, one_second);
-  std::printf("prediction error with estimated / nominal parameters: one step %.3g / %.3g, 1 s %.3g / %.3g\n",
-              e1h, e1n, e10h, e10n);
+  std::printf(
+      "prediction error with estimated / nominal parameters: one step %.3g / %.3g, 1 s %.3g / "
+      "%.3g\n",
+      e1h, e1n, e10h, e10n);
 
   // Files.
   nlohmann::json failures = nlohmann::json::array();
@@ -200,8 +183,9 @@ int runFly(FlyArgs a) {
       {"failures", failures},
       {"reached_at_s", v.reached_at_s ? nlohmann::json(*v.reached_at_s) : nlohmann::json(nullptr)},
       {"min_clearance_m", v.clearance.min_clearance},
-      {"min_obstacle_clearance_m",
-       c.obstacles.empty() ? nlohmann::json(nullptr) : nlohmann::json(v.clearance.min_obstacle_clearance)},
+      {"min_obstacle_clearance_m", c.obstacles.empty()
+                                       ? nlohmann::json(nullptr)
+                                       : nlohmann::json(v.clearance.min_obstacle_clearance)},
       {"min_wall_clearance_m", v.clearance.min_wall_clearance},
       {"max_target_error_m", v.max_target_error},
       {"effort", v.effort},
@@ -242,15 +226,17 @@ int runFly(FlyArgs a) {
   writeFileAtomic(a.out + "/path.csv", path_csv);
   writeFileAtomic(a.out + "/course.json", courseToJson(c).dump(2) + "\n");
   writeFileAtomic(a.out + "/summary.json", summary.dump(2) + "\n");
-  std::printf("wrote    %s/{plant.csv, steps.csv, summary.json, path.csv, plan0.csv, course.json}\n",
-              a.out.c_str());
+  std::printf(
+      "wrote    %s/{plant.csv, steps.csv, summary.json, path.csv, plan0.csv, course.json}\n",
+      a.out.c_str());
   return v.success ? kExitOk : kExitMissionFailed;
 }
 
 }  // namespace
 
 void addFlyCommand(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("fly", "Fly the closed loop (NMPC + EKF) against a perturbed plant");
+  auto* cmd =
+      app.add_subcommand("fly", "Fly the closed loop (NMPC + EKF) against a perturbed plant");
   auto a = std::make_shared<FlyArgs>();
   cmd->add_option("course", a->course, "Course file (default: the bundled courses/default.json)");
   cmd->add_option("--out", a->out, "Output directory (default: quadnav-out/<course name>)");
@@ -258,7 +244,8 @@ void addFlyCommand(CLI::App& app, Action& action) {
                   "Draw the plant's parameters 1-8 uniformly within +-P of nominal (e.g. 0.2)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--perturb-gravity", a->perturb_gravity, "Perturb gravity too");
-  cmd->add_option("--seed", a->seed, "Seed of the perturbation and the noise")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the perturbation and the noise")
+      ->capture_default_str();
   cmd->add_option("--noise", a->noise, "Measurement noise: none, default, or a scale factor K")
       ->capture_default_str();
   cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")

@@ -31,17 +31,17 @@ int runPlan(const PlanArgs& a) {
     throw UsageError(e.what());
   }
   std::printf("grid     %d cells at %.3g m, %d occupied (clearance %.3f m), built in %.1f ms\n",
-              r.grid_cells, a.resolution, r.occupied_cells,
-              c.inflation() + c.vehicle.limits.radius, 1e3 * r.grid_time_s);
-  std::printf("A*       %s: %d cells expanded in %.2f ms\n", std::string(toString(r.status)).c_str(),
-              r.expanded, 1e3 * r.search_time_s);
+              r.grid_cells, a.resolution, r.occupied_cells, c.inflation() + c.vehicle.limits.radius,
+              1e3 * r.grid_time_s);
+  std::printf("A*       %s: %d cells expanded in %.2f ms\n",
+              std::string(toString(r.status)).c_str(), r.expanded, 1e3 * r.search_time_s);
   if (!r.solved()) {
     std::cerr << a.course << ": " << r.message << "\n";
     return kExitMissionFailed;
   }
   const Polyline pts = a.samples > 0 ? resampleByArcLength(r.path, a.samples) : r.path;
-  std::printf("path     %.3f m (grid path %.3f m, straight line %.3f m), %zu waypoints\n",
-              r.length, r.grid_length, (c.target.position - c.start.position).norm(), pts.size());
+  std::printf("path     %.3f m (grid path %.3f m, straight line %.3f m), %zu waypoints\n", r.length,
+              r.grid_length, (c.target.position - c.start.position).norm(), pts.size());
   if (!a.out.empty()) {
     std::string csv = "x,y,z\n";
     for (const auto& p : pts)

@@ -67,11 +67,11 @@ int runSolve(const SolveArgs& a) {
   std::printf("problem  N = %d, %d variables, %d constraints, guess %s\n", N,
               problem.dimensions().variables, problem.dimensions().constraints,
               a.control.guess.c_str());
-  std::printf("check    dense re-simulation (10 sub-steps per interval): %s, min clearance %.4f m, "
-              "terminal window %s (excess %.2e m), max defect %.2e\n",
-              chk.clearance.collisionFree() ? "collision free" : "COLLISION",
-              chk.clearance.min_clearance, chk.terminal_ok ? "held" : "MISSED",
-              chk.terminal_excess, chk.max_defect);
+  std::printf(
+      "check    dense re-simulation (10 sub-steps per interval): %s, min clearance %.4f m, "
+      "terminal window %s (excess %.2e m), max defect %.2e\n",
+      chk.clearance.collisionFree() ? "collision free" : "COLLISION", chk.clearance.min_clearance,
+      chk.terminal_ok ? "held" : "MISSED", chk.terminal_excess, chk.max_defect);
   if (!chk.clearance.collisionFree())
     std::printf("         first violation: %s at t = %.2f s, depth %.4f m\n",
                 chk.clearance.first_violation->what.c_str(), chk.clearance.first_violation->t,
@@ -82,29 +82,28 @@ int runSolve(const SolveArgs& a) {
   if (!a.out.empty()) {
     std::vector<double> t(sol.x.size());
     for (std::size_t k = 0; k < t.size(); ++k) t[k] = k * sol.dt;
-    nlohmann::json s{
-        {"status", std::string(toString(r.status))},
-        {"success", success},
-        {"iterations", r.iterations},
-        {"solve_time_s", r.solve_time_s},
-        {"objective", r.objective},
-        {"max_constraint_violation", r.max_constraint_violation},
-        {"solver", "ipopt"},
-        {"solver_status", r.solver_status},
-        {"course", c.name},
-        {"horizon", N},
-        {"variables", problem.dimensions().variables},
-        {"constraints", problem.dimensions().constraints},
-        {"guess", a.control.guess},
-        {"collision_free", chk.clearance.collisionFree()},
-        {"min_clearance_m", chk.clearance.min_clearance},
-        {"terminal_window_held", chk.terminal_ok},
-        {"terminal_excess_m", chk.terminal_excess},
-        {"max_defect", chk.max_defect},
-        {"effort", chk.effort},
-        {"max_total_thrust", chk.max_total_thrust},
-        {"total_thrust_excess", chk.thrust_excess},
-        {"effort_weight", nopt.ocp.effort_weight}};
+    nlohmann::json s{{"status", std::string(toString(r.status))},
+                     {"success", success},
+                     {"iterations", r.iterations},
+                     {"solve_time_s", r.solve_time_s},
+                     {"objective", r.objective},
+                     {"max_constraint_violation", r.max_constraint_violation},
+                     {"solver", "ipopt"},
+                     {"solver_status", r.solver_status},
+                     {"course", c.name},
+                     {"horizon", N},
+                     {"variables", problem.dimensions().variables},
+                     {"constraints", problem.dimensions().constraints},
+                     {"guess", a.control.guess},
+                     {"collision_free", chk.clearance.collisionFree()},
+                     {"min_clearance_m", chk.clearance.min_clearance},
+                     {"terminal_window_held", chk.terminal_ok},
+                     {"terminal_excess_m", chk.terminal_excess},
+                     {"max_defect", chk.max_defect},
+                     {"effort", chk.effort},
+                     {"max_total_thrust", chk.max_total_thrust},
+                     {"total_thrust_excess", chk.thrust_excess},
+                     {"effort_weight", nopt.ocp.effort_weight}};
     if (chk.clearance.first_violation)
       s["first_violation"] = {{"what", chk.clearance.first_violation->what},
                               {"t", chk.clearance.first_violation->t},
@@ -119,8 +118,9 @@ int runSolve(const SolveArgs& a) {
   }
   if (!success) {
     std::cerr << a.course << ": "
-              << (!r.converged() ? "the solver did not converge (" + r.solver_status + ")"
-                                 : std::string("the solution violates a constraint when re-simulated"))
+              << (!r.converged()
+                      ? "the solver did not converge (" + r.solver_status + ")"
+                      : std::string("the solution violates a constraint when re-simulated"))
               << "\n";
     return kExitMissionFailed;
   }

@@ -25,5 +25,7 @@ void addCheckCommand(CLI::App& app, Action& action);
 void addPlanCommand(CLI::App& app, Action& action);
 void addSolveCommand(CLI::App& app, Action& action);
 void addFlyCommand(CLI::App& app, Action& action);
+void addGenerateCommand(CLI::App& app, Action& action);
+void addVerifyCommand(CLI::App& app, Action& action);
 
 }  // namespace quadnav::app

@@ -1,5 +1,7 @@
 #include "control_options.hpp"
 
+#include <algorithm>
+
 #include "commands.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/report/log.hpp"
@@ -8,35 +10,51 @@ namespace quadnav::app {
 
 void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
   cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
-  cmd->add_option("--effort-weight", a.effort_weight, "Weight of the control effort in the cost [1/N^2] (0 allowed)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--effort-weight", a.effort_weight,
+                  "Weight of the control effort in the cost [1/N^2] (0 allowed)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--rate-weight", a.rate_weight, "Weight of the body-rate regularisation")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--sharpness", a.sharpness, "Sharpness of the obstacle smooth maximum [1/m]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--terminal-margin", a.terminal_margin, "Terminal window starts this many steps before the target time")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--terminal-margin", a.terminal_margin,
+                  "Terminal window starts this many steps before the target time")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--tilt-max", a.tilt_max, "Bound on |roll| and |pitch| [rad]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--guess", a.guess, "Initial guess: astar (the design) or straight")
-      ->check(CLI::IsMember({"astar", "straight"}))->capture_default_str();
+      ->check(CLI::IsMember({"astar", "straight"}))
+      ->capture_default_str();
   cmd->add_option("--resolution", a.resolution, "A* grid resolution [m]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--max-iter", a.cold_iterations, "Iteration cap of a cold solve")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   if (with_mpc) {
     cmd->add_option("--warm-iter", a.warm_iterations, "Iteration cap of a warm-started solve")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     cmd->add_option("--horizon", a.horizon, "shrinking (to T_t + T_e, the design) or receding")
-        ->check(CLI::IsMember({"shrinking", "receding"}))->capture_default_str();
+        ->check(CLI::IsMember({"shrinking", "receding"}))
+        ->capture_default_str();
     cmd->add_option("--horizon-length", a.horizon_length, "Intervals of the receding horizon")
-        ->check(CLI::PositiveNumber)->capture_default_str();
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     cmd->add_option("--min-horizon", a.min_horizon, "The shrinking horizon never gets shorter")
-        ->check(CLI::PositiveNumber)->capture_default_str();
-    cmd->add_flag("--no-warm-start", a.no_warm_start, "Start every solve from the shifted primal only");
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_flag("--no-warm-start", a.no_warm_start,
+                  "Start every solve from the shifted primal only");
   }
   cmd->add_option("--log-level", a.log_level, "error, warning, info or debug")
-      ->check(CLI::IsMember({"error", "warning", "info", "debug"}))->capture_default_str();
+      ->check(CLI::IsMember({"error", "warning", "info", "debug"}))
+      ->capture_default_str();
 }
 
 void applyLogLevel(const ControlArgs& a) {
@@ -90,6 +108,33 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
   }
   guess = courseGuess(c, path, a.terminal_margin);
   return true;
+}
+
+MeasurementNoise parseNoise(const std::string& s) {
+  if (s == "none") return MeasurementNoise{}.scaled(0.0);
+  if (s == "default") return MeasurementNoise{};
+  try {
+    std::size_t used = 0;
+    const double k = std::stod(s, &used);
+    if (used == s.size() && k >= 0.0) return MeasurementNoise{}.scaled(k);
+  } catch (const std::exception&) {
+  }
+  throw UsageError("--noise " + s + ": expected none, default or a scale factor >= 0");
+}
+
+Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed) {
+  if (perturb < 0.0) return c.true_vehicle.params;
+  std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 7);
+  return perturbParams(c.vehicle.params, perturb, rng, perturb_gravity);
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
 }  // namespace quadnav::app

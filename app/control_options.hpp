@@ -7,6 +7,7 @@
 #include "quadnav/course/course.hpp"
 #include "quadnav/ocp/nmpc.hpp"
 #include "quadnav/planning/path.hpp"
+#include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 
 namespace quadnav::app {
@@ -40,5 +41,16 @@ NmpcOptions nmpcOptions(const ControlArgs& a);
 /// returns false with `why` set when A* finds no path.
 bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Trajectory& guess,
                 std::string& why);
+
+/// "none", "default" or a scale factor K ≥ 0 of the default measurement noise.
+MeasurementNoise parseNoise(const std::string& text);
+
+/// The plant's parameters of a flight: the course's true_vehicle when perturb < 0, else
+/// spec/model.md's perturbation of its vehicle drawn from `seed` (its own random stream, so the
+/// same seed gives the same vehicle whatever the noise settings).
+Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed);
+
+/// The q-quantile (0..1) by linear interpolation; 0 for an empty sample.
+double percentile(std::vector<double> v, double q);
 
 }  // namespace quadnav::app

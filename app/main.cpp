@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   addPlanCommand(app, action);
   addSolveCommand(app, action);
   addFlyCommand(app, action);
+  addGenerateCommand(app, action);
+  addVerifyCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

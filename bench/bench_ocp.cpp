@@ -23,8 +23,10 @@ Course course(const std::string& name) {
 }
 
 void stats(benchmark::internal::Benchmark* b) {
-  b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
-  b->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  b->ComputeStatistics(
+      "max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
 }
 
 struct Point {
@@ -109,8 +111,14 @@ void BM_ProblemEvaluation(benchmark::State& state) {
 }
 BENCHMARK(BM_ProblemEvaluation)
     ->Apply(stats)
-    ->Args({25, 4})->Args({50, 4})->Args({100, 4})->Args({200, 4})
-    ->Args({100, 0})->Args({100, 10})->Args({100, 20})->Args({100, 40})
+    ->Args({25, 4})
+    ->Args({50, 4})
+    ->Args({100, 4})
+    ->Args({200, 4})
+    ->Args({100, 0})
+    ->Args({100, 10})
+    ->Args({100, 20})
+    ->Args({100, 40})
     ->Unit(benchmark::kMillisecond);
 
 // Time per IPOPT iteration: 10 iterations from the straight-line guess.
@@ -131,8 +139,15 @@ void BM_IpoptIteration(benchmark::State& state) {
 }
 BENCHMARK(BM_IpoptIteration)
     ->Apply(stats)
-    ->Args({25, 4})->Args({50, 4})->Args({100, 4})->Args({200, 4})
-    ->Args({100, 0})->Args({100, 5})->Args({100, 10})->Args({100, 20})->Args({100, 40})
+    ->Args({25, 4})
+    ->Args({50, 4})
+    ->Args({100, 4})
+    ->Args({200, 4})
+    ->Args({100, 0})
+    ->Args({100, 5})
+    ->Args({100, 10})
+    ->Args({100, 20})
+    ->Args({100, 40})
     ->Unit(benchmark::kMillisecond);
 
 // The cold solve of `quadnav solve` on each bundled course from its A* guess.

@@ -32,7 +32,8 @@ void BM_AStar(benchmark::State& state) {
     benchmark::DoNotOptimize(p.cells.data());
   }
   if (!p.solved()) state.SkipWithError("no path");
-  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" + std::to_string(opt.resolution).substr(0, 4) + " m");
+  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" +
+                 std::to_string(opt.resolution).substr(0, 4) + " m");
   state.counters["cells"] = grid.size();
   state.counters["expanded"] = p.expanded;
 }
@@ -42,7 +43,8 @@ void BM_Grid(benchmark::State& state) {
   GridOptions opt;
   opt.resolution = state.range(1) / 1000.0;
   for (auto _ : state) benchmark::DoNotOptimize(buildOccupancyGrid(c, opt));
-  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" + std::to_string(opt.resolution).substr(0, 4) + " m");
+  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" +
+                 std::to_string(opt.resolution).substr(0, 4) + " m");
 }
 
 void BM_PlanCourse(benchmark::State& state) {
@@ -50,15 +52,18 @@ void BM_PlanCourse(benchmark::State& state) {
   PlannerOptions opt;
   opt.grid.resolution = state.range(1) / 1000.0;
   for (auto _ : state) benchmark::DoNotOptimize(planCourse(c, opt));
-  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" + std::to_string(opt.grid.resolution).substr(0, 4) + " m");
+  state.SetLabel(std::string(kCourses[state.range(0)]) + " @" +
+                 std::to_string(opt.grid.resolution).substr(0, 4) + " m");
 }
 
 void courseArgs(benchmark::internal::Benchmark* b) {
   for (int res : {100, 50})
     for (int i = 0; i < 5; ++i) b->Args({i, res});
   b->Unit(benchmark::kMillisecond);
-  b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
-  b->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+  b->ComputeStatistics(
+      "max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
 }
 
 BENCHMARK(BM_AStar)->Apply(courseArgs);

@@ -3,7 +3,7 @@
 # Usage: scripts/setup.sh [--browser]   (--browser adds what the report's browser test needs)
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev)
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

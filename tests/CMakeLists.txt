@@ -7,6 +7,7 @@ add_executable(quadnav_tests
   course/test_course_reader.cpp
   course/test_geometry.cpp
   course/test_trajectory_check.cpp
+  course/test_generator.cpp
   planning/test_astar.cpp
   planning/test_path.cpp
   ocp/test_obstacle_constraint.cpp
@@ -25,3 +26,10 @@ gtest_discover_tests(quadnav_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_exit_codes
   COMMAND ${CMAKE_COMMAND} -E env QUADNAV=$<TARGET_FILE:quadnav> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exit_codes.sh)
+
+# Formatting (STYLE.md): clang-format, Google base style, 100 columns.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -E env SRC=${PROJECT_SOURCE_DIR}
+           bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
+endif()

@@ -77,8 +77,7 @@ class Reader {
   bool vector(const json& j, const std::string& path, Eigen::Matrix<double, N, 1>& out) {
     if (!j.is_array() || j.size() != N) {
       problem(path, "must be an array of " + std::to_string(N) + " numbers, got " +
-                        (j.is_array() ? "an array of " + std::to_string(j.size())
-                                      : typeName(j)));
+                        (j.is_array() ? "an array of " + std::to_string(j.size()) : typeName(j)));
       return false;
     }
     bool ok = true;
@@ -132,9 +131,8 @@ void readVehicle(Reader& rd, const json& j, const std::string& path, VehicleSpec
 
 void validateVehicle(Reader& rd, const VehicleSpec& v, const std::string& path) {
   for (int i = 0; i < kNtheta; ++i) {
-    const std::string key =
-        (i >= kIxx && i <= kIzz) ? "inertia[" + std::to_string(i - kIxx) + "]"
-                                 : std::string(kParamNames[i]);
+    const std::string key = (i >= kIxx && i <= kIzz) ? "inertia[" + std::to_string(i - kIxx) + "]"
+                                                     : std::string(kParamNames[i]);
     if (i == kDrag)
       rd.nonNegative(v.params[i], Reader::join(path, key));
     else
@@ -144,15 +142,15 @@ void validateVehicle(Reader& rd, const VehicleSpec& v, const std::string& path) 
   rd.positive(v.limits.total_thrust_max, Reader::join(path, "total_thrust_max"));
   rd.nonNegative(v.limits.radius, Reader::join(path, "radius"));
   if (!(v.limits.thrust_max > v.limits.thrust_min))
-    rd.problem(Reader::join(path, "thrust_max"),
-               "must be > thrust_min (" + fmt(v.limits.thrust_min) + "), got " +
-                   fmt(v.limits.thrust_max));
+    rd.problem(
+        Reader::join(path, "thrust_max"),
+        "must be > thrust_min (" + fmt(v.limits.thrust_min) + "), got " + fmt(v.limits.thrust_max));
   const double weight = v.params[kMass] * v.params[kGravity];
   const double lift = 4.0 * v.params[kThrustGain] * v.limits.thrust_max;
   if (!(weight < lift))
     rd.problem(path.empty() ? "vehicle" : path,
-               "cannot hover: m*g = " + fmt(weight) + " N must be < 4*thrust_gain*thrust_max = " +
-                   fmt(lift) + " N");
+               "cannot hover: m*g = " + fmt(weight) +
+                   " N must be < 4*thrust_gain*thrust_max = " + fmt(lift) + " N");
 }
 
 // Flags duplicate keys in any object, which nlohmann::json would silently collapse.
@@ -165,8 +163,12 @@ struct DuplicateKeyFinder {
   std::vector<std::string> duplicates;
   bool operator()(int, json::parse_event_t ev, json& parsed) {
     switch (ev) {
-      case json::parse_event_t::object_start: stack.push_back({false, {}}); break;
-      case json::parse_event_t::array_start: stack.push_back({true, {}}); break;
+      case json::parse_event_t::object_start:
+        stack.push_back({false, {}});
+        break;
+      case json::parse_event_t::array_start:
+        stack.push_back({true, {}});
+        break;
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
         if (!stack.empty()) stack.pop_back();
@@ -175,7 +177,8 @@ struct DuplicateKeyFinder {
         if (!stack.empty() && !stack.back().keys.insert(parsed.get<std::string>()).second)
           duplicates.push_back(parsed.get<std::string>());
         break;
-      default: break;
+      default:
+        break;
     }
     return true;
   }
@@ -192,9 +195,11 @@ Course parseCourse(const std::string& text, const std::string& source) {
   json doc;
   DuplicateKeyFinder dups;
   try {
-    doc = json::parse(text, [&dups](int d, json::parse_event_t ev, json& p) { return dups(d, ev, p); });
+    doc = json::parse(text,
+                      [&dups](int d, json::parse_event_t ev, json& p) { return dups(d, ev, p); });
   } catch (const json::parse_error& e) {
-    // nlohmann's message reads "[json.exception.parse_error.101] parse error at line L, column C: ..."
+    // nlohmann's message reads "[json.exception.parse_error.101] parse error at line L, column C:
+    // ..."
     std::string msg = e.what();
     const auto pos = msg.find("parse error");
     if (pos != std::string::npos) msg = msg.substr(pos);
@@ -203,7 +208,8 @@ Course parseCourse(const std::string& text, const std::string& source) {
     // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e400'"
     std::string msg = e.what();
     const auto pos = msg.find("] ");
-    throw CourseError(source, {"JSON error: " + (pos == std::string::npos ? msg : msg.substr(pos + 2))});
+    throw CourseError(source,
+                      {"JSON error: " + (pos == std::string::npos ? msg : msg.substr(pos + 2))});
   }
   Reader rd;
   for (const auto& k : dups.duplicates) rd.problem(k, "duplicate key (only one is allowed)");
@@ -235,14 +241,15 @@ Course parseCourse(const std::string& text, const std::string& source) {
 
   // box
   bool box_ok = false;
-  if (doc.contains("box") && rd.object(doc["box"], "box", {"center", "size", "rotation_deg"},
-                                       {"center", "size"})) {
+  if (doc.contains("box") &&
+      rd.object(doc["box"], "box", {"center", "size", "rotation_deg"}, {"center", "size"})) {
     const json& b = doc["box"];
     Eigen::Vector3d center = Eigen::Vector3d::Zero(), size = Eigen::Vector3d::Ones(),
                     rot = Eigen::Vector3d::Zero();
     box_ok = b.contains("center") && rd.vector<3>(b["center"], "box.center", center);
     box_ok = b.contains("size") && rd.vector<3>(b["size"], "box.size", size) && box_ok;
-    if (b.contains("rotation_deg")) box_ok = rd.vector<3>(b["rotation_deg"], "box.rotation_deg", rot) && box_ok;
+    if (b.contains("rotation_deg"))
+      box_ok = rd.vector<3>(b["rotation_deg"], "box.rotation_deg", rot) && box_ok;
     for (int i = 0; i < 3; ++i) {
       if (!(size[i] > 0.0)) {
         rd.positive(size[i], "box.size[" + std::to_string(i) + "]");
@@ -258,7 +265,8 @@ Course parseCourse(const std::string& text, const std::string& source) {
       rd.object(doc["start"], "start", {"position", "velocity", "attitude_deg", "rates"},
                 {"position"})) {
     const json& s = doc["start"];
-    start_ok = s.contains("position") && rd.vector<3>(s["position"], "start.position", c.start.position);
+    start_ok =
+        s.contains("position") && rd.vector<3>(s["position"], "start.position", c.start.position);
     rd.optVector<3>(s, "velocity", "start", c.start.velocity);
     Eigen::Vector3d att = Eigen::Vector3d::Zero();
     if (rd.optVector<3>(s, "attitude_deg", "start", att)) c.start.attitude_rad = att * kDeg;
@@ -270,7 +278,8 @@ Course parseCourse(const std::string& text, const std::string& source) {
   if (doc.contains("target") &&
       rd.object(doc["target"], "target", {"position", "tolerance"}, {"position", "tolerance"})) {
     const json& t = doc["target"];
-    target_ok = t.contains("position") && rd.vector<3>(t["position"], "target.position", c.target.position);
+    target_ok =
+        t.contains("position") && rd.vector<3>(t["position"], "target.position", c.target.position);
     if (rd.optNumber(t, "tolerance", "target", c.target.tolerance))
       rd.positive(c.target.tolerance, "target.tolerance");
   }
@@ -282,8 +291,10 @@ Course parseCourse(const std::string& text, const std::string& source) {
     const json& t = doc["timing"];
     TimingSpec& tm = c.timing;
     const bool tt = rd.optNumber(t, "target_time", "timing", tm.target_time);
-    const bool th = !t.contains("hold_time") || rd.optNumber(t, "hold_time", "timing", tm.hold_time);
-    const bool ts = !t.contains("sample_time") || rd.optNumber(t, "sample_time", "timing", tm.sample_time);
+    const bool th =
+        !t.contains("hold_time") || rd.optNumber(t, "hold_time", "timing", tm.hold_time);
+    const bool ts =
+        !t.contains("sample_time") || rd.optNumber(t, "sample_time", "timing", tm.sample_time);
     if (tt) rd.positive(tm.target_time, "timing.target_time");
     if (th) rd.nonNegative(tm.hold_time, "timing.hold_time");
     if (ts && !(tm.sample_time > 0.0)) rd.positive(tm.sample_time, "timing.sample_time");
@@ -319,7 +330,8 @@ Course parseCourse(const std::string& text, const std::string& source) {
             (!o["type"].is_string() || o["type"].get<std::string>() != "elliptic_cylinder"))
           rd.problem(path + ".type", "must be \"elliptic_cylinder\", got " + o["type"].dump());
         if (o.contains("center")) rd.vector<2>(o["center"], path + ".center", e.center);
-        if (o.contains("semi_axes") && rd.vector<2>(o["semi_axes"], path + ".semi_axes", e.semi_axes)) {
+        if (o.contains("semi_axes") &&
+            rd.vector<2>(o["semi_axes"], path + ".semi_axes", e.semi_axes)) {
           rd.positive(e.semi_axes[0], path + ".semi_axes[0]");
           rd.positive(e.semi_axes[1], path + ".semi_axes[1]");
         }

@@ -136,7 +136,8 @@ Eigen::Vector2d EllipticCylinder::local(const Eigen::Vector3d& p) const {
 
 double EllipticCylinder::ellipseLevel(const Eigen::Vector3d& p) const {
   const Eigen::Vector2d d = local(p);
-  return (d[0] / semi_axes[0]) * (d[0] / semi_axes[0]) + (d[1] / semi_axes[1]) * (d[1] / semi_axes[1]);
+  return (d[0] / semi_axes[0]) * (d[0] / semi_axes[0]) +
+         (d[1] / semi_axes[1]) * (d[1] / semi_axes[1]);
 }
 
 bool EllipticCylinder::occupies(const Eigen::Vector3d& p) const {
@@ -149,8 +150,8 @@ double EllipticCylinder::horizontalSignedDistance(const Eigen::Vector3d& p) cons
 }
 
 double EllipticCylinder::signedDistance(const Eigen::Vector3d& p) const {
-  const double dh = horizontalSignedDistance(p);  // > 0 outside the ellipse
-  const double dv = top_z - p[2];                 // > 0 above the top
+  const double dh = horizontalSignedDistance(p);      // > 0 outside the ellipse
+  const double dv = top_z - p[2];                     // > 0 above the top
   if (dh < 0.0 && dv < 0.0) return std::max(dh, dv);  // inside: minus the shallower depth
   return std::hypot(std::max(dh, 0.0), std::max(dv, 0.0));
 }

@@ -34,7 +34,8 @@ ClearanceReport checkTrajectory(const Course& course, const std::vector<double>&
     if (sample_min < rep.min_clearance) rep.min_clearance = sample_min, rep.t_min_clearance = t[i];
     if (worst > 0.0) {
       ++rep.violating_samples;
-      if (!rep.first_violation) rep.first_violation = Violation{t[i], what, worst, t[i]};
+      if (!rep.first_violation)
+        rep.first_violation = Violation{t[i], what, worst, t[i]};
       else if (rep.first_violation->what == what && worst > rep.first_violation->depth)
         rep.first_violation->depth = worst, rep.first_violation->t_deepest = t[i];
     }

@@ -79,7 +79,8 @@ Params Ekf::paramStddev() const { return P_.diagonal().tail<kNtheta>().cwiseSqrt
 
 void Ekf::clampParams() {
   for (int i = 0; i < kNtheta; ++i)
-    s_[kNx + i] = std::clamp(s_[kNx + i], opt_.min_ratio * nominal_[i], opt_.max_ratio * nominal_[i]);
+    s_[kNx + i] =
+        std::clamp(s_[kNx + i], opt_.min_ratio * nominal_[i], opt_.max_ratio * nominal_[i]);
 }
 
 }  // namespace quadnav

@@ -10,9 +10,9 @@ namespace quadnav {
 namespace {
 constexpr double kInf = 1e20;  // IPOPT's "no bound"
 constexpr int kStage = MultipleShootingProblem::kStage;
-constexpr int kU = kNx;         // offset of u in a stage
-constexpr int kS = kNx + kNu;   // offset of the slack
-constexpr int kRates = 9;       // offset of p, q, r in x
+constexpr int kU = kNx;        // offset of u in a stage
+constexpr int kS = kNx + kNu;  // offset of the slack
+constexpr int kRates = 9;      // offset of p, q, r in x
 constexpr int kTriangle = kNonlinearVars * (kNonlinearVars + 1) / 2;
 }  // namespace
 
@@ -70,9 +70,11 @@ void MultipleShootingProblem::bounds(double* zl, double* zu, double* gl, double*
     zl[o + 3] = zl[o + 4] = -opt_.tilt_max;
     zu[o + 3] = zu[o + 4] = opt_.tilt_max;
     if (inTerminalWindow(k))
-      for (int a = 0; a < 3; ++a) zl[o + a] = target_[a] - window_half_, zu[o + a] = target_[a] + window_half_;
+      for (int a = 0; a < 3; ++a)
+        zl[o + a] = target_[a] - window_half_, zu[o + a] = target_[a] + window_half_;
     if (k < N_) {
-      for (int i = 0; i < kNu; ++i) zl[o + kU + i] = limits_.thrust_min, zu[o + kU + i] = limits_.thrust_max;
+      for (int i = 0; i < kNu; ++i)
+        zl[o + kU + i] = limits_.thrust_min, zu[o + kU + i] = limits_.thrust_max;
       zl[o + kS] = 0.0;
       if (!thrustLimitActive()) zu[o + kS] = 0.0;  // fixed: IPOPT removes it
     }
@@ -84,8 +86,10 @@ void MultipleShootingProblem::bounds(double* zl, double* zu, double* gl, double*
     for (int i = 0; i < kNx; ++i) gl[r + i] = gu[r + i] = 0.0;
     gl[r + kNx] = -kInf;
     gu[r + kNx] = thrustLimitActive() ? limits_.total_thrust_max : kInf;
-    for (int a = 0; a < 3; ++a) gl[r + kNx + 1 + a] = -box_half_[a], gu[r + kNx + 1 + a] = box_half_[a];
-    for (int j = 0; j < M; ++j) gl[r + kNx + 4 + j] = obstacles_[j].lowerBound(), gu[r + kNx + 4 + j] = kInf;
+    for (int a = 0; a < 3; ++a)
+      gl[r + kNx + 1 + a] = -box_half_[a], gu[r + kNx + 1 + a] = box_half_[a];
+    for (int j = 0; j < M; ++j)
+      gl[r + kNx + 4 + j] = obstacles_[j].lowerBound(), gu[r + kNx + 4 + j] = kInf;
   }
 }
 
@@ -96,7 +100,7 @@ void MultipleShootingProblem::jacobianStructure(int* rows, int* cols) const {
     const int r = rowsPerStage() * k, c = kStage * k, cn = kStage * (k + 1);
     for (int i = 0; i < kNx; ++i) {
       for (int j = 0; j < kNx + kNu; ++j) rows[e] = r + i, cols[e++] = c + j;  // −∂F/∂(x,u)
-      rows[e] = r + i, cols[e++] = cn + i;                                       // +I on x_{k+1}
+      rows[e] = r + i, cols[e++] = cn + i;                                     // +I on x_{k+1}
     }
     for (int i = 0; i < kNu; ++i) rows[e] = r + kNx, cols[e++] = c + kU + i;
     rows[e] = r + kNx, cols[e++] = c + kS;
@@ -112,7 +116,8 @@ void MultipleShootingProblem::hessianStructure(int* rows, int* cols) const {
   for (int k = 0; k < N_; ++k) {
     const int c = kStage * k, cn = kStage * (k + 1);
     for (int a = 0; a < kNonlinearVars; ++a)
-      for (int b = 0; b <= a; ++b) rows[e] = c + kNonlinearIndex[a], cols[e++] = c + kNonlinearIndex[b];
+      for (int b = 0; b <= a; ++b)
+        rows[e] = c + kNonlinearIndex[a], cols[e++] = c + kNonlinearIndex[b];
     if (!obstacles_.empty())
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b <= a; ++b) rows[e] = cn + a, cols[e++] = cn + b;
@@ -124,7 +129,8 @@ double MultipleShootingProblem::objective(const double* z) const {
   double f = 0.0;
   for (int k = 0; k < N_; ++k) {
     const double* w = z + kStage * k;
-    for (int i = 0; i < kNu; ++i) f += opt_.effort_weight * (w[kU + i] - u_hover_) * (w[kU + i] - u_hover_);
+    for (int i = 0; i < kNu; ++i)
+      f += opt_.effort_weight * (w[kU + i] - u_hover_) * (w[kU + i] - u_hover_);
     for (int i = 0; i < 3; ++i) f += opt_.rate_weight * w[kRates + i] * w[kRates + i];
     f += opt_.thrust_penalty * w[kS];
   }
@@ -140,7 +146,8 @@ void MultipleShootingProblem::gradient(const double* z, double* grad) const {
     const int o = kStage * k;
     for (int i = 0; i < 3; ++i) grad[o + kRates + i] = 2.0 * opt_.rate_weight * z[o + kRates + i];
     if (k == N_) break;
-    for (int i = 0; i < kNu; ++i) grad[o + kU + i] = 2.0 * opt_.effort_weight * (z[o + kU + i] - u_hover_);
+    for (int i = 0; i < kNu; ++i)
+      grad[o + kU + i] = 2.0 * opt_.effort_weight * (z[o + kU + i] - u_hover_);
     grad[o + kS] = opt_.thrust_penalty;
   }
 }

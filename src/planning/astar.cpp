@@ -11,11 +11,16 @@ namespace quadnav {
 
 std::string_view toString(PlanStatus s) {
   switch (s) {
-    case PlanStatus::kSolved: return "solved";
-    case PlanStatus::kNoPath: return "no_path";
-    case PlanStatus::kInvalidStart: return "invalid_start";
-    case PlanStatus::kInvalidGoal: return "invalid_goal";
-    case PlanStatus::kTimeout: return "timeout";
+    case PlanStatus::kSolved:
+      return "solved";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kInvalidStart:
+      return "invalid_start";
+    case PlanStatus::kInvalidGoal:
+      return "invalid_goal";
+    case PlanStatus::kTimeout:
+      return "timeout";
   }
   return "unknown";
 }

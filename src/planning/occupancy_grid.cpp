@@ -22,7 +22,8 @@ int OccupancyGrid::occupiedCount() const {
 }
 
 Eigen::Vector3d OccupancyGrid::center(int idx) const {
-  const Eigen::Vector3d q = origin_ + (cell(idx).cast<double>().array() + 0.5).matrix() * resolution_;
+  const Eigen::Vector3d q =
+      origin_ + (cell(idx).cast<double>().array() + 0.5).matrix() * resolution_;
   return frame_origin_ + R_ * q;
 }
 
@@ -55,7 +56,8 @@ OccupancyGrid buildOccupancyGrid(const Course& course, const GridOptions& opt) {
   }
   if (cells > opt.max_cells)
     throw std::length_error("grid of " + std::to_string(cells) + " cells exceeds the limit of " +
-                            std::to_string(opt.max_cells) + " (raise it or coarsen the resolution)");
+                            std::to_string(opt.max_cells) +
+                            " (raise it or coarsen the resolution)");
   OccupancyGrid grid(dims, opt.resolution, -0.5 * size, course.box.center(), course.box.rotation());
   const double radius = course.vehicle.limits.radius;
   const double clearance = opt.clearance >= 0.0 ? opt.clearance : course.inflation() + radius;
@@ -73,7 +75,8 @@ OccupancyGrid buildOccupancyGrid(const Course& course, const GridOptions& opt) {
       if (d < clearance) break;
       if (p[2] <= o.top_z - clearance) continue;
       const Eigen::Vector2d l = o.local(p);
-      if (std::abs(l[0]) >= o.semi_axes[0] + clearance || std::abs(l[1]) >= o.semi_axes[1] + clearance)
+      if (std::abs(l[0]) >= o.semi_axes[0] + clearance ||
+          std::abs(l[1]) >= o.semi_axes[1] + clearance)
         continue;
       d = std::min(d, o.signedDistance(p));
     }

@@ -69,11 +69,12 @@ PlanResult planCourse(const Course& course, const PlannerOptions& opt) {
   res.status = gp.status;
   res.expanded = gp.expanded;
   switch (gp.status) {
-    case PlanStatus::kSolved: break;
+    case PlanStatus::kSolved:
+      break;
     case PlanStatus::kNoPath:
       res.message = "no collision-free path from start to target at resolution " +
-                    std::to_string(opt.grid.resolution) + " m (" +
-                    std::to_string(gp.expanded) + " cells explored)";
+                    std::to_string(opt.grid.resolution) + " m (" + std::to_string(gp.expanded) +
+                    " cells explored)";
       return res;
     case PlanStatus::kInvalidStart:
       res.message = "the start has no free grid cell (too close to a wall or an obstacle)";

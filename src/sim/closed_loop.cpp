@@ -79,9 +79,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
         log.u = last_plan.u[std::min<std::size_t>(plan_age, last_plan.u.size() - 1)];
       else
         log.u = Input::Constant(hoverThrust(th_hat));
-      log::warning("step " + std::to_string(j) + ": solve " + std::string(toString(s.result.status)) +
-                   " (" + s.result.solver_status + "), fallback to " +
-                   (have_plan ? "the shifted previous plan" : "hover"));
+      log::warning("step " + std::to_string(j) + ": solve " +
+                   std::string(toString(s.result.status)) + " (" + s.result.solver_status +
+                   "), fallback to " + (have_plan ? "the shifted previous plan" : "hover"));
     }
     log.u = log.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     applied.push_back(log.u);

@@ -20,9 +20,9 @@ FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
   v.clearance = checkTrajectory(course, rec.t, rec.positions(), radius);
   if (const auto& f = v.clearance.first_violation) {
     const bool wall = f->what.rfind("box", 0) == 0;
-    v.failures.push_back((wall ? "left the box through " + f->what : "collision with " + f->what) +
-                         fmt(" at t = %.2f s (deepest %.4f m at t = %.2f s)", f->t, f->depth,
-                             f->t_deepest));
+    v.failures.push_back(
+        (wall ? "left the box through " + f->what : "collision with " + f->what) +
+        fmt(" at t = %.2f s (deepest %.4f m at t = %.2f s)", f->t, f->depth, f->t_deepest));
   }
   const double Tt = course.timing.target_time, Te = course.timing.hold_time;
   const double eps = course.target.tolerance, tol_t = 1e-9 * std::max(1.0, Tt + Te);
@@ -45,8 +45,9 @@ FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
     v.reached_at_s = rec.t[i];
   }
   if (first_out) {
-    v.failures.push_back(fmt("target window missed at t = %.2f s: |p - target|inf up to %.4f m > %.4f m",
-                             *first_out, v.max_target_error, eps));
+    v.failures.push_back(
+        fmt("target window missed at t = %.2f s: |p - target|inf up to %.4f m > %.4f m", *first_out,
+            v.max_target_error, eps));
   }
   if (!covered_end)
     v.failures.push_back(fmt("the flight ended at t = %.2f s, before T_t + T_e = %.2f s",
@@ -58,7 +59,8 @@ FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
     if (u.sum() > course.vehicle.limits.total_thrust_max + 1e-12) ++v.thrust_limit_steps;
   }
   if (!applied.empty()) v.effort /= static_cast<double>(applied.size());
-  v.total_thrust_excess = std::max(0.0, v.max_total_thrust - course.vehicle.limits.total_thrust_max);
+  v.total_thrust_excess =
+      std::max(0.0, v.max_total_thrust - course.vehicle.limits.total_thrust_max);
   v.success = v.failures.empty();
   return v;
 }

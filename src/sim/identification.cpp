@@ -19,8 +19,9 @@ double predictionError(const std::vector<State>& x, const std::vector<Input>& u,
 
 std::array<double, 6> identifiableCombinations(const Params& th) {
   const double eta = th[kThrustGain];
-  return {eta / th[kMass],         th[kArm] * eta / th[kIxx], th[kArm] * eta / th[kIyy],
-          th[kYawCoeff] * eta / th[kIzz], th[kDrag] / th[kMass], th[kGravity]};
+  return {eta / th[kMass],           th[kArm] * eta / th[kIxx],
+          th[kArm] * eta / th[kIyy], th[kYawCoeff] * eta / th[kIzz],
+          th[kDrag] / th[kMass],     th[kGravity]};
 }
 
 }  // namespace quadnav

@@ -5,8 +5,8 @@
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <chrono>
-#include <sstream>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "quadnav/report/log.hpp"
@@ -87,9 +87,8 @@ class TnlpAdapter : public Ipopt::TNLP {
     return allFinite(values, nele);
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* zl,
-                         const Number* zu, Index m, const Number*, const Number* lambda,
-                         Number obj, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+                         const Number* zu, Index m, const Number*, const Number* lambda, Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     PrimalDual& s = out_.solution;
     s.z = Eigen::Map<const Eigen::VectorXd>(x, n);
     s.z_lower = Eigen::Map<const Eigen::VectorXd>(zl, n);
@@ -112,37 +111,61 @@ class TnlpAdapter : public Ipopt::TNLP {
 SolveStatus mapStatus(Ipopt::ApplicationReturnStatus s) {
   using namespace Ipopt;
   switch (s) {
-    case Solve_Succeeded: return SolveStatus::kSuccess;
-    case Solved_To_Acceptable_Level: return SolveStatus::kAcceptable;
+    case Solve_Succeeded:
+      return SolveStatus::kSuccess;
+    case Solved_To_Acceptable_Level:
+      return SolveStatus::kAcceptable;
     case Maximum_Iterations_Exceeded:
-    case Maximum_CpuTime_Exceeded: return SolveStatus::kIterationCap;
-    case Infeasible_Problem_Detected: return SolveStatus::kInfeasible;
-    default: return SolveStatus::kFailure;
+    case Maximum_CpuTime_Exceeded:
+      return SolveStatus::kIterationCap;
+    case Infeasible_Problem_Detected:
+      return SolveStatus::kInfeasible;
+    default:
+      return SolveStatus::kFailure;
   }
 }
 
 std::string statusName(Ipopt::ApplicationReturnStatus s) {
   using namespace Ipopt;
   switch (s) {
-    case Solve_Succeeded: return "Solve_Succeeded";
-    case Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Diverging_Iterates: return "Diverging_Iterates";
-    case User_Requested_Stop: return "User_Requested_Stop";
-    case Feasible_Point_Found: return "Feasible_Point_Found";
-    case Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Restoration_Failed: return "Restoration_Failed";
-    case Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Invalid_Option: return "Invalid_Option";
-    case Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Insufficient_Memory: return "Insufficient_Memory";
-    case Internal_Error: return "Internal_Error";
+    case Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
+    case Search_Direction_Becomes_Too_Small:
+      return "Search_Direction_Becomes_Too_Small";
+    case Diverging_Iterates:
+      return "Diverging_Iterates";
+    case User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Restoration_Failed:
+      return "Restoration_Failed";
+    case Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Invalid_Option:
+      return "Invalid_Option";
+    case Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    case Unrecoverable_Exception:
+      return "Unrecoverable_Exception";
+    case NonIpopt_Exception_Thrown:
+      return "NonIpopt_Exception_Thrown";
+    case Insufficient_Memory:
+      return "Insufficient_Memory";
+    case Internal_Error:
+      return "Internal_Error";
   }
   return "Unknown_Status";
 }
@@ -173,7 +196,9 @@ struct IpoptSolver::Impl {
           ok = used == value.size() && app->Options()->SetIntegerValue(key, static_cast<int>(v));
           break;
         }
-        default: ok = app->Options()->SetStringValue(key, value); break;
+        default:
+          ok = app->Options()->SetStringValue(key, value);
+          break;
       }
     } catch (const std::exception&) {
       ok = false;

@@ -8,11 +8,16 @@ namespace quadnav {
 
 std::string_view toString(SolveStatus s) {
   switch (s) {
-    case SolveStatus::kSuccess: return "success";
-    case SolveStatus::kAcceptable: return "acceptable";
-    case SolveStatus::kIterationCap: return "iteration_cap";
-    case SolveStatus::kInfeasible: return "infeasible";
-    case SolveStatus::kFailure: return "failure";
+    case SolveStatus::kSuccess:
+      return "success";
+    case SolveStatus::kAcceptable:
+      return "acceptable";
+    case SolveStatus::kIterationCap:
+      return "iteration_cap";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    case SolveStatus::kFailure:
+      return "failure";
   }
   return "unknown";
 }

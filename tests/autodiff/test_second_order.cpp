@@ -10,12 +10,12 @@ namespace {
 template <typename T>
 T phi(const T& a, const T& b, const T& c) {
   using std::cos;
-  using std::sin;
-  using std::tan;
   using std::exp;
   using std::log;
-  return sin(a) * cos(b) / (2.0 + c * c) + tan(0.3 * a - b) - 1.5 * exp(0.2 * c) * log(3.0 + a * b) +
-         (4.0 - a) / (1.0 + b * b) - c;
+  using std::sin;
+  using std::tan;
+  return sin(a) * cos(b) / (2.0 + c * c) + tan(0.3 * a - b) -
+         1.5 * exp(0.2 * c) * log(3.0 + a * b) + (4.0 - a) / (1.0 + b * b) - c;
 }
 
 TEST(SecondOrder, GradientAndHessianMatchFiniteDifferences) {

@@ -81,6 +81,26 @@ expect 2 "--noise loud" -- "$Q" fly "$C/default.json" --noise loud --out "$tmp/b
 expect 2 "unknown key" -- "$Q" fly "$tmp/typo.json" --out "$tmp/bad3"
 [ -e "$tmp/bad3" ] && { echo "FAIL: output written for a bad course"; fail=1; }
 expect 1 "no collision-free path" -- "$Q" fly "$tmp/blocked.json" --out "$tmp/blocked"
-for sub in check plan solve fly; do expect 0 "Usage" -- "$Q" $sub --help; done
+# Generate and verify: shards are disjoint and their union is the unsharded run.
+expect 0 "feasible" -- "$Q" generate --seed 4 --obstacles 3 --out "$tmp/g.json"
+expect 0 "valid" -- "$Q" check "$tmp/g.json"
+expect 2 "--obstacles" -- "$Q" generate --obstacles 5-2
+expect 0 "success" -- "$Q" verify --runs 4 --obstacles 0-2 --seed 9 --jobs 2 --out "$tmp/all.jsonl"
+expect 0 "" -- "$Q" verify --runs 4 --obstacles 0-2 --seed 9 --jobs 2 --shard 0/2 --out "$tmp/s0.jsonl"
+expect 0 "" -- "$Q" verify --runs 4 --obstacles 0-2 --seed 9 --jobs 2 --shard 1/2 --out "$tmp/s1.jsonl"
+expect 0 "4 runs" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/s1.jsonl" --out "$tmp/merged.jsonl"
+python3 - "$tmp" <<'PY' || fail=1
+import json, sys
+d = sys.argv[1]
+load = lambda f: [json.loads(l) for l in open(f"{d}/{f}")]
+a, s0, s1, m = load("all.jsonl"), load("s0.jsonl"), load("s1.jsonl"), load("merged.jsonl")
+r0, r1 = {l["run"] for l in s0}, {l["run"] for l in s1}
+assert r0 and r1 and not (r0 & r1), "shards overlap"
+assert r0 | r1 == {l["run"] for l in a} == {0, 1, 2, 3}, "union differs"
+key = lambda l: (l["run"], l["course_seed"], l["flight_seed"], l["success"], l.get("min_clearance_m"))
+assert sorted(map(key, a)) == sorted(map(key, m)), "merged results differ from the unsharded run"
+PY
+expect 2 "--shard" -- "$Q" verify --runs 4 --shard 2/2 --out "$tmp/x.jsonl"
+for sub in check plan solve fly generate verify; do expect 0 "Usage" -- "$Q" $sub --help; done
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

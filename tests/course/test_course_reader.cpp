@@ -129,50 +129,103 @@ TEST_P(BadCourse, IsRejectedWithAMessageNamingThePath) {
 }
 
 const BadCase kBadCases[] = {
-    {"WrongFormat", [](json& j) { j["format"] = "quadnav-course/2"; }, "format: must be \"quadnav-course/1\""},
+    {"WrongFormat", [](json& j) { j["format"] = "quadnav-course/2"; },
+     "format: must be \"quadnav-course/1\""},
     {"MissingFormat", [](json& j) { j.erase("format"); }, "format: missing required key"},
     {"TopLevelNotObject", [](json& j) { j = json::array(); }, "(top level): must be an object"},
     {"UnknownTopKey", [](json& j) { j["obstacle"] = json::array(); }, "obstacle: unknown key"},
-    {"UnknownNestedKey", [](json& j) { j["target"]["tolerence"] = 0.1; }, "target.tolerence: unknown key"},
-    {"UnknownObstacleKey", [](json& j) { j["obstacles"][0]["height"] = 1; }, "obstacles[0].height: unknown key"},
+    {"UnknownNestedKey", [](json& j) { j["target"]["tolerence"] = 0.1; },
+     "target.tolerence: unknown key"},
+    {"UnknownObstacleKey", [](json& j) { j["obstacles"][0]["height"] = 1; },
+     "obstacles[0].height: unknown key"},
     {"UnknownVehicleKey", [](json& j) { j["vehicle"]["Mass"] = 1; }, "vehicle.Mass: unknown key"},
     {"MissingBox", [](json& j) { j.erase("box"); }, "box: missing required key"},
-    {"MissingTargetTolerance", [](json& j) { j["target"].erase("tolerance"); }, "target.tolerance: missing required key"},
-    {"NotANumber", [](json& j) { j["box"]["size"][1] = "6"; }, "box.size[1]: must be a number, got string"},
+    {"MissingTargetTolerance", [](json& j) { j["target"].erase("tolerance"); },
+     "target.tolerance: missing required key"},
+    {"NotANumber", [](json& j) { j["box"]["size"][1] = "6"; },
+     "box.size[1]: must be a number, got string"},
     {"NullNumber", [](json& j) { j["min_gap"] = nullptr; }, "min_gap: must be a number, got null"},
-    {"ShortArray", [](json& j) { j["box"]["center"] = {1, 2}; }, "box.center: must be an array of 3 numbers, got an array of 2"},
-    {"LongArray", [](json& j) { j["obstacles"][0]["center"] = {1, 2, 3}; }, "obstacles[0].center: must be an array of 2 numbers"},
+    {"ShortArray",
+     [](json& j) {
+       j["box"]["center"] = {1, 2};
+     },
+     "box.center: must be an array of 3 numbers, got an array of 2"},
+    {"LongArray",
+     [](json& j) {
+       j["obstacles"][0]["center"] = {1, 2, 3};
+     },
+     "obstacles[0].center: must be an array of 2 numbers"},
     {"SizeZero", [](json& j) { j["box"]["size"][2] = 0.0; }, "box.size[2]: must be > 0, got 0"},
-    {"ToleranceZero", [](json& j) { j["target"]["tolerance"] = 0.0; }, "target.tolerance: must be > 0, got 0"},
-    {"TargetTimeNegative", [](json& j) { j["timing"]["target_time"] = -1.0; }, "timing.target_time: must be > 0, got -1"},
-    {"HoldTimeNegative", [](json& j) { j["timing"]["hold_time"] = -0.5; }, "timing.hold_time: must be >= 0, got -0.5"},
-    {"SampleTimeZero", [](json& j) { j["timing"]["sample_time"] = 0.0; }, "timing.sample_time: must be > 0, got 0"},
-    {"SampleTimeAboveTargetTime", [](json& j) { j["timing"]["sample_time"] = 9.0; }, "timing.sample_time: must be <= target_time"},
-    {"TargetTimeNotMultiple", [](json& j) { j["timing"]["target_time"] = 8.05; }, "timing.target_time: must be a multiple of sample_time"},
-    {"HoldTimeNotMultiple", [](json& j) { j["timing"]["hold_time"] = 2.01; }, "timing.hold_time: must be a multiple of sample_time"},
-    {"SemiAxisNegative", [](json& j) { j["obstacles"][1]["semi_axes"][1] = -0.2; }, "obstacles[1].semi_axes[1]: must be > 0, got -0.2"},
-    {"ObstacleType", [](json& j) { j["obstacles"][0]["type"] = "box"; }, "obstacles[0].type: must be \"elliptic_cylinder\""},
-    {"ObstacleMissingTop", [](json& j) { j["obstacles"][0].erase("top_z"); }, "obstacles[0].top_z: missing required key"},
-    {"ObstaclesNotArray", [](json& j) { j["obstacles"] = json::object(); }, "obstacles: must be an array"},
+    {"ToleranceZero", [](json& j) { j["target"]["tolerance"] = 0.0; },
+     "target.tolerance: must be > 0, got 0"},
+    {"TargetTimeNegative", [](json& j) { j["timing"]["target_time"] = -1.0; },
+     "timing.target_time: must be > 0, got -1"},
+    {"HoldTimeNegative", [](json& j) { j["timing"]["hold_time"] = -0.5; },
+     "timing.hold_time: must be >= 0, got -0.5"},
+    {"SampleTimeZero", [](json& j) { j["timing"]["sample_time"] = 0.0; },
+     "timing.sample_time: must be > 0, got 0"},
+    {"SampleTimeAboveTargetTime", [](json& j) { j["timing"]["sample_time"] = 9.0; },
+     "timing.sample_time: must be <= target_time"},
+    {"TargetTimeNotMultiple", [](json& j) { j["timing"]["target_time"] = 8.05; },
+     "timing.target_time: must be a multiple of sample_time"},
+    {"HoldTimeNotMultiple", [](json& j) { j["timing"]["hold_time"] = 2.01; },
+     "timing.hold_time: must be a multiple of sample_time"},
+    {"SemiAxisNegative", [](json& j) { j["obstacles"][1]["semi_axes"][1] = -0.2; },
+     "obstacles[1].semi_axes[1]: must be > 0, got -0.2"},
+    {"ObstacleType", [](json& j) { j["obstacles"][0]["type"] = "box"; },
+     "obstacles[0].type: must be \"elliptic_cylinder\""},
+    {"ObstacleMissingTop", [](json& j) { j["obstacles"][0].erase("top_z"); },
+     "obstacles[0].top_z: missing required key"},
+    {"ObstaclesNotArray", [](json& j) { j["obstacles"] = json::object(); },
+     "obstacles: must be an array"},
     {"MassZero", [](json& j) { j["vehicle"]["mass"] = 0.0; }, "vehicle.mass: must be > 0, got 0"},
-    {"InertiaNegative", [](json& j) { j["vehicle"]["inertia"][1] = -1e-4; }, "vehicle.inertia[1]: must be > 0"},
-    {"DragNegative", [](json& j) { j["vehicle"]["drag"] = -0.1; }, "vehicle.drag: must be >= 0, got -0.1"},
-    {"ThrustMinNegative", [](json& j) { j["vehicle"]["thrust_min"] = -0.1; }, "vehicle.thrust_min: must be >= 0"},
-    {"ThrustMaxBelowMin", [](json& j) { j["vehicle"]["thrust_min"] = 1.0; j["vehicle"]["thrust_max"] = 0.9; }, "vehicle.thrust_max: must be > thrust_min"},
+    {"InertiaNegative", [](json& j) { j["vehicle"]["inertia"][1] = -1e-4; },
+     "vehicle.inertia[1]: must be > 0"},
+    {"DragNegative", [](json& j) { j["vehicle"]["drag"] = -0.1; },
+     "vehicle.drag: must be >= 0, got -0.1"},
+    {"ThrustMinNegative", [](json& j) { j["vehicle"]["thrust_min"] = -0.1; },
+     "vehicle.thrust_min: must be >= 0"},
+    {"ThrustMaxBelowMin",
+     [](json& j) {
+       j["vehicle"]["thrust_min"] = 1.0;
+       j["vehicle"]["thrust_max"] = 0.9;
+     },
+     "vehicle.thrust_max: must be > thrust_min"},
     {"CannotHover", [](json& j) { j["vehicle"]["thrust_max"] = 0.45; }, "vehicle: cannot hover"},
-    {"TrueVehicleCannotHover", [](json& j) { j["true_vehicle"]["mass"] = 1.0; }, "true_vehicle: cannot hover"},
-    {"TrueVehicleGravity", [](json& j) { j["true_vehicle"]["gravity"] = 0.0; }, "true_vehicle.gravity: must be > 0"},
-    {"RadiusNegative", [](json& j) { j["vehicle"]["radius"] = -0.1; }, "vehicle.radius: must be >= 0"},
+    {"TrueVehicleCannotHover", [](json& j) { j["true_vehicle"]["mass"] = 1.0; },
+     "true_vehicle: cannot hover"},
+    {"TrueVehicleGravity", [](json& j) { j["true_vehicle"]["gravity"] = 0.0; },
+     "true_vehicle.gravity: must be > 0"},
+    {"RadiusNegative", [](json& j) { j["vehicle"]["radius"] = -0.1; },
+     "vehicle.radius: must be >= 0"},
     {"MinGapNegative", [](json& j) { j["min_gap"] = -0.3; }, "min_gap: must be >= 0"},
-    {"StartOutsideBox", [](json& j) { j["start"]["position"] = {-0.5, 3.0, -1.0}; }, "start.position: outside the box (by 0.5 m)"},
-    {"TargetOutsideBox", [](json& j) { j["target"]["position"] = {9.5, 3.0, 0.5}; }, "target.position: outside the box"},
-    {"StartInsideObstacle", [](json& j) { j["start"]["position"] = {2.5, 2.8, -1.0}; }, "start.position: inside obstacles[0]"},
-    {"TargetInsideObstacle", [](json& j) { j["target"]["position"] = {6.0, 4.0, -3.5}; }, "target.position: inside obstacles[1]"},
+    {"StartOutsideBox",
+     [](json& j) {
+       j["start"]["position"] = {-0.5, 3.0, -1.0};
+     },
+     "start.position: outside the box (by 0.5 m)"},
+    {"TargetOutsideBox",
+     [](json& j) {
+       j["target"]["position"] = {9.5, 3.0, 0.5};
+     },
+     "target.position: outside the box"},
+    {"StartInsideObstacle",
+     [](json& j) {
+       j["start"]["position"] = {2.5, 2.8, -1.0};
+     },
+     "start.position: inside obstacles[0]"},
+    {"TargetInsideObstacle",
+     [](json& j) {
+       j["target"]["position"] = {6.0, 4.0, -3.5};
+     },
+     "target.position: inside obstacles[1]"},
     {"NameNotString", [](json& j) { j["name"] = 3; }, "name: must be a string"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryRule, BadCourse, ::testing::ValuesIn(kBadCases),
-                         [](const ::testing::TestParamInfo<BadCase>& p) { return std::string(p.param.name); });
+                         [](const ::testing::TestParamInfo<BadCase>& p) {
+                           return std::string(p.param.name);
+                         });
 
 TEST(CourseReader, DuplicateKeyIsRejected) {
   std::string text = baseCourse().dump();
@@ -181,7 +234,8 @@ TEST(CourseReader, DuplicateKeyIsRejected) {
     parseCourse(text);
     FAIL() << "accepted";
   } catch (const CourseError& e) {
-    EXPECT_NE(e.problems()[0].find("tolerance: duplicate key"), std::string::npos) << e.problems()[0];
+    EXPECT_NE(e.problems()[0].find("tolerance: duplicate key"), std::string::npos)
+        << e.problems()[0];
   }
 }
 

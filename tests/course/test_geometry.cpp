@@ -46,7 +46,7 @@ TEST(Ellipse, SignedDistanceIsExact) {
   EXPECT_NEAR(ellipseSignedDistance(2, 1, 0, 3), 2.0, 1e-12);
   EXPECT_NEAR(ellipseSignedDistance(2, 1, 0, 0), -1.0, 1e-12);
   EXPECT_NEAR(ellipseSignedDistance(1, 1, 2, 2), std::sqrt(8.0) - 1.0, 1e-12);  // circle
-  EXPECT_NEAR(ellipseSignedDistance(2, 1, 2, 0), 0.0, 1e-12);                    // on it
+  EXPECT_NEAR(ellipseSignedDistance(2, 1, 2, 0), 0.0, 1e-12);                   // on it
   // A boundary point pushed out along its normal by δ is at distance δ.
   const double t = 0.7, a = 3, b = 1.2, d = 0.25;
   const Eigen::Vector2d p(a * std::cos(t), b * std::sin(t));

@@ -27,7 +27,7 @@ TEST(TrajectoryCheck, StraightLineThroughAnObstacleIsCaughtWithItsDepth) {
   const ClearanceReport r = checkTrajectory(c, t, p, 0.0);
   ASSERT_FALSE(r.collisionFree());
   EXPECT_EQ(r.first_violation->what, "obstacles[0]");
-  EXPECT_NEAR(r.first_violation->t, 4.0, 0.11);  // enters at x = 4
+  EXPECT_NEAR(r.first_violation->t, 4.0, 0.11);      // enters at x = 4
   EXPECT_NEAR(r.first_violation->depth, 1.0, 0.05);  // below the top by 1 m at the centre
   EXPECT_LT(r.min_clearance, 0.0);
 }

@@ -48,10 +48,10 @@ TEST(Dynamics, CoefficientsEqualTheSpec) {
   State x = State::Zero();
   const Input du(1.0, 0.0, 0.0, 0.0);
   const State dx = dynamics(x, du, t0);
-  EXPECT_NEAR(dx[8], 9.81 - 5.184807619047619, 1e-12);      // one newton up
-  EXPECT_NEAR(dx[9], 247.1256, 1e-3);                         // rotor 1 rolls positively
-  EXPECT_NEAR(dx[10], 200.9339, 1e-3);                        // and pitches positively
-  EXPECT_NEAR(dx[11], -6.659016, 1e-5);                       // and yaws negatively
+  EXPECT_NEAR(dx[8], 9.81 - 5.184807619047619, 1e-12);  // one newton up
+  EXPECT_NEAR(dx[9], 247.1256, 1e-3);                   // rotor 1 rolls positively
+  EXPECT_NEAR(dx[10], 200.9339, 1e-3);                  // and pitches positively
+  EXPECT_NEAR(dx[11], -6.659016, 1e-5);                 // and yaws negatively
   x[10] = 1.0;
   x[11] = 1.0;  // q = r = 1: gyroscopic term in ṗ
   EXPECT_NEAR(dynamics(x, Input::Zero().eval(), t0)[9], -0.485675, 1e-6);
@@ -156,7 +156,8 @@ TEST(Dynamics, LagrangianHessianMatchesFiniteDifferences) {
     // Rows and columns of positions and velocities are zero (they enter F linearly).
     Eigen::MatrixXd Hfull = Eigen::MatrixXd::Zero(kNx + kNu, kNx + kNu);
     for (int a = 0; a < kNonlinearVars; ++a)
-      for (int b = 0; b < kNonlinearVars; ++b) Hfull(kNonlinearIndex[a], kNonlinearIndex[b]) = H(a, b);
+      for (int b = 0; b < kNonlinearVars; ++b)
+        Hfull(kNonlinearIndex[a], kNonlinearIndex[b]) = H(a, b);
     EXPECT_LT((Hfull - Hfd).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + Hfd.cwiseAbs().maxCoeff()));
   }
 }

@@ -72,7 +72,8 @@ TEST_P(ProblemDerivatives, JacobianMatchesDenseFiniteDifferences) {
   f.problem.jacobianValues(f.z.data(), v.data());
   for (double x : v) ASSERT_TRUE(std::isfinite(x));  // every entry written
   const Eigen::MatrixXd J = denseFrom(d.constraints, d.variables, r, c, v);
-  const Eigen::MatrixXd Jfd = numdiff::jacobian([&](const Eigen::VectorXd& zz) { return f.g(zz); }, f.z);
+  const Eigen::MatrixXd Jfd =
+      numdiff::jacobian([&](const Eigen::VectorXd& zz) { return f.g(zz); }, f.z);
   EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + Jfd.cwiseAbs().maxCoeff()));
 }
 
@@ -86,7 +87,8 @@ TEST_P(ProblemDerivatives, GradientMatchesFiniteDifferences) {
         return Eigen::VectorXd::Constant(1, f.problem.objective(zz.data()));
       },
       f.z);
-  EXPECT_LT((grad.transpose() - gfd).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + gfd.cwiseAbs().maxCoeff()));
+  EXPECT_LT((grad.transpose() - gfd).cwiseAbs().maxCoeff(),
+            1e-5 * (1.0 + gfd.cwiseAbs().maxCoeff()));
 }
 
 TEST_P(ProblemDerivatives, LagrangianHessianMatchesFiniteDifferences) {

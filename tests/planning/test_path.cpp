@@ -85,8 +85,8 @@ TEST_P(BundledCourse, PlannerFindsACollisionFreePath) {
   const Polyline dense = resampleByArcLength(r.path, 2000);
   std::vector<double> t(dense.size(), 0.0);
   const ClearanceReport rep = checkTrajectory(c, t, dense, c.vehicle.limits.radius);
-  EXPECT_TRUE(rep.collisionFree()) << rep.first_violation->what << " depth "
-                                   << rep.first_violation->depth;
+  EXPECT_TRUE(rep.collisionFree())
+      << rep.first_violation->what << " depth " << rep.first_violation->depth;
 }
 
 INSTANTIATE_TEST_SUITE_P(Courses, BundledCourse,

@@ -27,7 +27,8 @@ class FailingSolver : public NlpSolver {
   explicit FailingSolver(std::vector<int> fail_at, SolveStatus how = SolveStatus::kFailure)
       : fail_at_(std::move(fail_at)), how_(how) {}
   std::string name() const override { return "failing-ipopt"; }
-  SolveResult solve(const SparseNlp& nlp, const PrimalDual& start, const SolveRequest& req) override {
+  SolveResult solve(const SparseNlp& nlp, const PrimalDual& start,
+                    const SolveRequest& req) override {
     const int call = calls_++;
     if (std::find(fail_at_.begin(), fail_at_.end(), call) == fail_at_.end())
       return inner_.solve(nlp, start, req);
@@ -50,7 +51,8 @@ class FailingSolver : public NlpSolver {
 TEST(ClosedLoop, FliesTheDefaultCourseWithPerturbationAndNoise) {
   const Course c = course("default");
   IpoptSolver solver;
-  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), guessFor(c), ClosedLoopOptions{}, solver);
+  const FlightResult r =
+      flyClosedLoop(c, perturbed(c, 11), guessFor(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
   EXPECT_EQ(r.steps.size(), 100u);
   EXPECT_EQ(r.plant.t.size(), 1001u);  // t = 0 and every sub-step
@@ -88,7 +90,8 @@ TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
 TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
   const Course c = course("default");
   FailingSolver solver({10, 11, 12, 40});
-  const FlightResult r = flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
   EXPECT_EQ(r.fallbacks, 4);
   EXPECT_EQ(r.max_consecutive_fallbacks, 3);
   EXPECT_TRUE(r.steps[10].fallback);
@@ -102,7 +105,8 @@ TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
 TEST(ClosedLoop, AFailingFirstSolveHovers) {
   const Course c = course("default");
   FailingSolver solver({0});
-  const FlightResult r = flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[0].fallback);
   EXPECT_EQ(r.steps[0].u, Input::Constant(hoverThrust(c.vehicle.params)));
   EXPECT_EQ(r.fallbacks, 1);
@@ -111,7 +115,8 @@ TEST(ClosedLoop, AFailingFirstSolveHovers) {
 TEST(ClosedLoop, ACappedIterateWithLargeViolationFallsBack) {
   const Course c = course("default");
   FailingSolver solver({20}, SolveStatus::kIterationCap);
-  const FlightResult r = flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[20].fallback);
   EXPECT_EQ(r.steps[20].status, SolveStatus::kIterationCap);
 }
@@ -129,7 +134,8 @@ TEST(FlightCheck, NamesAMissedTargetWindow) {
   const FlightVerdict v = judgeFlight(c, rec, {}, c.vehicle.params);
   EXPECT_FALSE(v.success);
   ASSERT_EQ(v.failures.size(), 1u);
-  EXPECT_NE(v.failures[0].find("target window missed at t = 9.00 s"), std::string::npos) << v.failures[0];
+  EXPECT_NE(v.failures[0].find("target window missed at t = 9.00 s"), std::string::npos)
+      << v.failures[0];
   EXPECT_NEAR(*v.reached_at_s, 9.1, 1e-12);
 }
 

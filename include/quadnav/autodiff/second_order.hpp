@@ -35,19 +35,45 @@ struct SecondOrder {
     return H;
   }
 
-  SecondOrder& operator+=(const SecondOrder& b) { v += b.v; g += b.g; h += b.h; return *this; }
-  SecondOrder& operator-=(const SecondOrder& b) { v -= b.v; g -= b.g; h -= b.h; return *this; }
+  SecondOrder& operator+=(const SecondOrder& b) {
+    v += b.v;
+    g += b.g;
+    h += b.h;
+    return *this;
+  }
+  SecondOrder& operator-=(const SecondOrder& b) {
+    v -= b.v;
+    g -= b.g;
+    h -= b.h;
+    return *this;
+  }
   SecondOrder& operator*=(const SecondOrder& b) { return *this = *this * b; }
   SecondOrder& operator/=(const SecondOrder& b) { return *this = *this / b; }
-  SecondOrder& operator*=(double s) { v *= s; g *= s; h *= s; return *this; }
+  SecondOrder& operator*=(double s) {
+    v *= s;
+    g *= s;
+    h *= s;
+    return *this;
+  }
 
   friend SecondOrder operator-(const SecondOrder& a) { return apply(a, -a.v, -1.0, 0.0); }
   friend SecondOrder operator+(SecondOrder a, const SecondOrder& b) { return a += b; }
   friend SecondOrder operator-(SecondOrder a, const SecondOrder& b) { return a -= b; }
-  friend SecondOrder operator+(SecondOrder a, double s) { a.v += s; return a; }
-  friend SecondOrder operator+(double s, SecondOrder a) { a.v += s; return a; }
-  friend SecondOrder operator-(SecondOrder a, double s) { a.v -= s; return a; }
-  friend SecondOrder operator-(double s, const SecondOrder& a) { return apply(a, s - a.v, -1.0, 0.0); }
+  friend SecondOrder operator+(SecondOrder a, double s) {
+    a.v += s;
+    return a;
+  }
+  friend SecondOrder operator+(double s, SecondOrder a) {
+    a.v += s;
+    return a;
+  }
+  friend SecondOrder operator-(SecondOrder a, double s) {
+    a.v -= s;
+    return a;
+  }
+  friend SecondOrder operator-(double s, const SecondOrder& a) {
+    return apply(a, s - a.v, -1.0, 0.0);
+  }
   friend SecondOrder operator*(SecondOrder a, double s) { return a *= s; }
   friend SecondOrder operator*(double s, SecondOrder a) { return a *= s; }
   friend SecondOrder operator/(SecondOrder a, double s) { return a *= 1.0 / s; }
@@ -65,9 +91,7 @@ struct SecondOrder {
       for (int j = i; j < N; ++j, ++e) c.h[e] += a.g[i] * b.g[j] + b.g[i] * a.g[j];
     return c;
   }
-  friend SecondOrder operator/(const SecondOrder& a, const SecondOrder& b) {
-    return a * (1.0 / b);
-  }
+  friend SecondOrder operator/(const SecondOrder& a, const SecondOrder& b) { return a * (1.0 / b); }
 
   /// φ(a) for a scalar function with value f0 = φ(a.v), slope f1 and curvature f2 at a.v.
   static SecondOrder apply(const SecondOrder& a, double f0, double f1, double f2) {
@@ -120,8 +144,15 @@ struct NumTraits<quadnav::SecondOrder<N>> : NumTraits<double> {
   using NonInteger = quadnav::SecondOrder<N>;
   using Nested = quadnav::SecondOrder<N>;
   using Literal = double;
-  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1,
-         ReadCost = 1, AddCost = 3 * N * N, MulCost = 6 * N * N };
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 1,
+    AddCost = 3 * N * N,
+    MulCost = 6 * N * N
+  };
 };
 template <int N, typename BinOp>
 struct ScalarBinaryOpTraits<quadnav::SecondOrder<N>, double, BinOp> {

@@ -32,9 +32,9 @@ struct TargetSpec {
 };
 
 struct TimingSpec {
-  double target_time = 0.0;   ///< T_t [s]
-  double hold_time = 0.0;     ///< T_e [s]
-  double sample_time = 0.1;   ///< T_s [s]
+  double target_time = 0.0;  ///< T_t [s]
+  double hold_time = 0.0;    ///< T_e [s]
+  double sample_time = 0.1;  ///< T_s [s]
   /// Number of control steps to the end of the hold, round((T_t + T_e) / T_s).
   int totalSteps() const;
   /// Number of control steps to the target time, round(T_t / T_s).

@@ -57,7 +57,7 @@ double ellipseSignedDistance(double a, double b, double x, double y);
 struct EllipticCylinder {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   Eigen::Vector2d semi_axes = Eigen::Vector2d::Ones();  ///< a, b [m]
-  double top_z = 0.0;                                  ///< NED z of the top [m]
+  double top_z = 0.0;                                   ///< NED z of the top [m]
   double yaw_rad = 0.0;
 
   /// Horizontal offset in the ellipse frame.

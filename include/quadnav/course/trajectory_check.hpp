@@ -11,9 +11,9 @@ namespace quadnav {
 
 /// The first place where a trajectory leaves the free space.
 struct Violation {
-  double t = 0.0;       ///< time of the first violating sample [s]
-  std::string what;     ///< "obstacles[2]" or "box face +x" (box axes, in the box frame)
-  double depth = 0.0;   ///< how far inside the obstacle / outside the wall, at its deepest [m]
+  double t = 0.0;      ///< time of the first violating sample [s]
+  std::string what;    ///< "obstacles[2]" or "box face +x" (box axes, in the box frame)
+  double depth = 0.0;  ///< how far inside the obstacle / outside the wall, at its deepest [m]
   double t_deepest = 0.0;
 };
 

@@ -7,9 +7,9 @@
 
 namespace quadnav {
 
-inline constexpr int kNx = 12;      ///< state dimension [px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r]
-inline constexpr int kNu = 4;       ///< input dimension: rotor thrusts u1..u4 [N]
-inline constexpr int kNtheta = 9;   ///< parameter dimension
+inline constexpr int kNx = 12;     ///< state dimension [px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r]
+inline constexpr int kNu = 4;      ///< input dimension: rotor thrusts u1..u4 [N]
+inline constexpr int kNtheta = 9;  ///< parameter dimension
 
 template <typename T>
 using StateT = Eigen::Matrix<T, kNx, 1>;
@@ -23,7 +23,15 @@ using Params = ParamsT<double>;
 
 /// Index of each parameter in θ (spec/model.md, table "Parameters").
 enum ParamIndex : int {
-  kMass = 0, kArm, kIxx, kIyy, kIzz, kYawCoeff, kThrustGain, kDrag, kGravity
+  kMass = 0,
+  kArm,
+  kIxx,
+  kIyy,
+  kIzz,
+  kYawCoeff,
+  kThrustGain,
+  kDrag,
+  kGravity
 };
 
 /// Names of θ's entries, in order, as used in files ("mass", "arm", ..., "gravity").
@@ -47,10 +55,10 @@ inline double hoverThrust(const Params& th) {
 
 /// Actuator limits and collision size of the vehicle (course key `vehicle`).
 struct VehicleLimits {
-  double thrust_min = 0.0;         ///< per rotor [N]
-  double thrust_max = 1.5;         ///< per rotor [N]
-  double total_thrust_max = 6.0;   ///< soft limit on Σu [N]; 4·thrust_max means inactive
-  double radius = 0.0;             ///< collision sphere radius [m]
+  double thrust_min = 0.0;        ///< per rotor [N]
+  double thrust_max = 1.5;        ///< per rotor [N]
+  double total_thrust_max = 6.0;  ///< soft limit on Σu [N]; 4·thrust_max means inactive
+  double radius = 0.0;            ///< collision sphere radius [m]
 };
 
 }  // namespace quadnav

@@ -7,9 +7,9 @@
 namespace quadnav {
 
 struct Trajectory {
-  double dt = 0.1;            ///< node spacing [s]
-  std::vector<State> x;       ///< N+1 states
-  std::vector<Input> u;       ///< N inputs; u[k] is held on [t_k, t_{k+1})
+  double dt = 0.1;       ///< node spacing [s]
+  std::vector<State> x;  ///< N+1 states
+  std::vector<Input> u;  ///< N inputs; u[k] is held on [t_k, t_{k+1})
   int intervals() const { return static_cast<int>(u.size()); }
 };
 

@@ -47,9 +47,7 @@ class MultipleShootingProblem : public SparseNlp {
   bool inTerminalWindow(int k) const;
   /// Whether the soft total-thrust limit can bind (total_thrust_max < 4·thrust_max); when it
   /// cannot, its rows are unbounded and the slacks fixed at 0.
-  bool thrustLimitActive() const {
-    return limits_.total_thrust_max < 4.0 * limits_.thrust_max;
-  }
+  bool thrustLimitActive() const { return limits_.total_thrust_max < 4.0 * limits_.thrust_max; }
   /// Hover thrust per rotor of θ.
   double hover() const { return u_hover_; }
 

@@ -17,19 +17,19 @@ enum class HorizonMode {
 struct NmpcOptions {
   OcpOptions ocp;
   HorizonMode horizon = HorizonMode::kShrinking;
-  int min_horizon = 10;        ///< intervals; the shrinking horizon stops shrinking here
-  int receding_length = 30;    ///< intervals of the receding horizon
+  int min_horizon = 10;      ///< intervals; the shrinking horizon stops shrinking here
+  int receding_length = 30;  ///< intervals of the receding horizon
   int cold_max_iterations = 45;
   int warm_max_iterations = 20;
-  bool warm_start = true;      ///< shift the previous primal and dual solution
+  bool warm_start = true;  ///< shift the previous primal and dual solution
 };
 
 /// One NMPC solve: the solver's answer and the plan it gives.
 struct NmpcStep {
-  SolveResult result;     ///< status, iterations, time, objective, violation
-  Trajectory plan;        ///< predicted states and inputs from the returned point
-  int horizon = 0;        ///< intervals of this solve
-  bool warm = false;      ///< whether it was warm started
+  SolveResult result;  ///< status, iterations, time, objective, violation
+  Trajectory plan;     ///< predicted states and inputs from the returned point
+  int horizon = 0;     ///< intervals of this solve
+  bool warm = false;   ///< whether it was warm started
 };
 
 class Nmpc {

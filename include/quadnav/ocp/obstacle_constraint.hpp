@@ -43,7 +43,7 @@ class ObstacleConstraint {
   bool flyable_;
   double s_;
   double lower_;
-  double half_l_;     // L/2
+  double half_l_;      // L/2
   Eigen::Matrix2d R_;  // d = R ([x, y] − centre)
   Eigen::Vector2d inv_axes2_;
 };

@@ -20,13 +20,13 @@ DenseTrajectory resimulateIntervals(const Trajectory& tr, const Params& theta, d
                                     int substeps);
 
 struct SolutionCheck {
-  ClearanceReport clearance;        ///< against the true (un-inflated) course geometry
-  bool terminal_ok = true;          ///< every dense sample with t ≥ T_t inside the window
-  double terminal_excess = 0.0;     ///< largest |p − target|∞ − ε over those samples [m]
-  double max_defect = 0.0;          ///< largest ‖x_{k+1} − RK4(x_k, u_k)‖∞ over the nodes
-  double max_total_thrust = 0.0;    ///< max_k Σu_k [N]
-  double thrust_excess = 0.0;       ///< max(0, max Σu_k − total_thrust_max) [N]
-  double effort = 0.0;              ///< mean_k Σ_i (u_k,i − u_hover)² [N²]
+  ClearanceReport clearance;      ///< against the true (un-inflated) course geometry
+  bool terminal_ok = true;        ///< every dense sample with t ≥ T_t inside the window
+  double terminal_excess = 0.0;   ///< largest |p − target|∞ − ε over those samples [m]
+  double max_defect = 0.0;        ///< largest ‖x_{k+1} − RK4(x_k, u_k)‖∞ over the nodes
+  double max_total_thrust = 0.0;  ///< max_k Σu_k [N]
+  double thrust_excess = 0.0;     ///< max(0, max Σu_k − total_thrust_max) [N]
+  double effort = 0.0;            ///< mean_k Σ_i (u_k,i − u_hover)² [N²]
   bool ok() const { return clearance.collisionFree() && terminal_ok; }
 };
 

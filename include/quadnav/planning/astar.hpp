@@ -8,11 +8,11 @@
 namespace quadnav {
 
 enum class PlanStatus {
-  kSolved,         ///< a path was found
-  kNoPath,         ///< the free space connecting start and goal does not exist
-  kInvalidStart,   ///< start outside the grid or in an occupied cell
-  kInvalidGoal,    ///< goal outside the grid or in an occupied cell
-  kTimeout,        ///< the deadline passed before the search ended
+  kSolved,        ///< a path was found
+  kNoPath,        ///< the free space connecting start and goal does not exist
+  kInvalidStart,  ///< start outside the grid or in an occupied cell
+  kInvalidGoal,   ///< goal outside the grid or in an occupied cell
+  kTimeout,       ///< the deadline passed before the search ended
 };
 std::string_view toString(PlanStatus s);
 
@@ -20,8 +20,8 @@ std::string_view toString(PlanStatus s);
 struct GridPath {
   PlanStatus status = PlanStatus::kNoPath;
   std::vector<int> cells;
-  double cost = 0.0;   ///< length of the cell-centre polyline [m]
-  int expanded = 0;    ///< cells taken off the open list
+  double cost = 0.0;  ///< length of the cell-centre polyline [m]
+  int expanded = 0;   ///< cells taken off the open list
   bool solved() const { return status == PlanStatus::kSolved; }
 };
 

@@ -30,9 +30,9 @@ struct PlannerOptions {
 /// Result of planning a course: status, the shortcut polyline from start to target, figures.
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoPath;
-  std::string message;     ///< a sentence for people when not solved
-  Polyline path;           ///< start position first, target last (after shortcutting)
-  double length = 0.0;     ///< of `path` [m]
+  std::string message;       ///< a sentence for people when not solved
+  Polyline path;             ///< start position first, target last (after shortcutting)
+  double length = 0.0;       ///< of `path` [m]
   double grid_length = 0.0;  ///< of the raw A* cell path [m]
   int expanded = 0;
   int grid_cells = 0;

@@ -14,24 +14,24 @@ namespace quadnav {
 struct ClosedLoopOptions {
   NmpcOptions nmpc;
   EkfOptions ekf;
-  MeasurementNoise noise;          ///< what the sensor adds (the EKF assumes ekf.measurement)
-  double input_noise = 0.0;        ///< std of an additive disturbance on each rotor thrust [N]
+  MeasurementNoise noise;    ///< what the sensor adds (the EKF assumes ekf.measurement)
+  double input_noise = 0.0;  ///< std of an additive disturbance on each rotor thrust [N]
   int plant_substeps = 10;
-  std::uint64_t seed = 1;          ///< sensor and input-disturbance noise
+  std::uint64_t seed = 1;  ///< sensor and input-disturbance noise
   /// A capped solve's last iterate is applied when its constraint violation is at most this;
   /// otherwise the step falls back (shifted previous plan, or hover).
   double capped_violation_max = 1e-2;
-  bool use_estimator = true;       ///< false: the NMPC gets the measurement and nominal θ
+  bool use_estimator = true;  ///< false: the NMPC gets the measurement and nominal θ
 };
 
 /// One control step, as logged in steps.csv.
 struct StepLog {
   double t = 0.0;
-  State y;            ///< measurement
-  State x_est;        ///< EKF estimate after the update
-  Params th_est;      ///< parameter estimate
-  Params th_std;      ///< its standard deviation
-  Input u;            ///< applied input
+  State y;        ///< measurement
+  State x_est;    ///< EKF estimate after the update
+  Params th_est;  ///< parameter estimate
+  Params th_std;  ///< its standard deviation
+  Input u;        ///< applied input
   SolveStatus status = SolveStatus::kFailure;
   std::string solver_status;
   int iterations = 0;
@@ -45,13 +45,13 @@ struct StepLog {
 struct FlightResult {
   PlantRecord plant;
   std::vector<StepLog> steps;
-  Trajectory first_plan;        ///< the open-loop plan of step 0
+  Trajectory first_plan;  ///< the open-loop plan of step 0
   FlightVerdict verdict;
   Params true_params;
   int fallbacks = 0;
-  int capped_applied = 0;       ///< capped solves whose last iterate was applied
+  int capped_applied = 0;  ///< capped solves whose last iterate was applied
   int max_consecutive_fallbacks = 0;
-  double compute_total_s = 0.0; ///< all control computation (the planner is added by the caller)
+  double compute_total_s = 0.0;  ///< all control computation (the planner is added by the caller)
 };
 
 /// Flies the course: the plant starts at the course's start state with `true_params`, the

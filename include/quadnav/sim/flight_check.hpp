@@ -11,15 +11,15 @@ namespace quadnav {
 
 struct FlightVerdict {
   bool success = false;
-  std::vector<std::string> failures;  ///< each names what failed and when
-  ClearanceReport clearance;          ///< true geometry, true vehicle radius
-  std::optional<double> reached_at_s; ///< first time from which the vehicle stays in tolerance
-                                      ///< through T_t + T_e (null if it never does)
-  double max_target_error = 0.0;      ///< max |p − target|∞ over [T_t, T_t + T_e] [m]
-  double effort = 0.0;                ///< mean over control steps of Σ_i (u_i − u_hover,true)²
-  double max_total_thrust = 0.0;      ///< max Σu [N]
-  double total_thrust_excess = 0.0;   ///< max(0, max Σu − total_thrust_max) [N]
-  int thrust_limit_steps = 0;         ///< control steps above the soft limit
+  std::vector<std::string> failures;   ///< each names what failed and when
+  ClearanceReport clearance;           ///< true geometry, true vehicle radius
+  std::optional<double> reached_at_s;  ///< first time from which the vehicle stays in tolerance
+                                       ///< through T_t + T_e (null if it never does)
+  double max_target_error = 0.0;       ///< max |p − target|∞ over [T_t, T_t + T_e] [m]
+  double effort = 0.0;                 ///< mean over control steps of Σ_i (u_i − u_hover,true)²
+  double max_total_thrust = 0.0;       ///< max Σu [N]
+  double total_thrust_excess = 0.0;    ///< max(0, max Σu − total_thrust_max) [N]
+  int thrust_limit_steps = 0;          ///< control steps above the soft limit
 };
 
 /// Judges a plant record on the course: inside the box and outside every un-inflated obstacle

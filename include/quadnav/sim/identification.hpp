@@ -17,8 +17,8 @@ double predictionError(const std::vector<State>& x, const std::vector<Input>& u,
 /// The combinations of θ that enter the dynamics (spec/model.md): η/m, l·η/Ixx, l·η/Iyy,
 /// κ·η/Izz, c_D/m, g.
 inline constexpr std::array<std::string_view, 6> kIdentifiableNames = {
-    "thrust_gain/mass", "arm*thrust_gain/Ixx", "arm*thrust_gain/Iyy", "yaw_coeff*thrust_gain/Izz",
-    "drag/mass", "gravity"};
+    "thrust_gain/mass",          "arm*thrust_gain/Ixx", "arm*thrust_gain/Iyy",
+    "yaw_coeff*thrust_gain/Izz", "drag/mass",           "gravity"};
 std::array<double, 6> identifiableCombinations(const Params& th);
 
 }  // namespace quadnav

@@ -57,12 +57,12 @@ std::string_view toString(SolveStatus s);
 /// What a solve returns; never only printed.
 struct SolveResult {
   SolveStatus status = SolveStatus::kFailure;
-  std::string solver_status;   ///< the backend's own word (e.g. IPOPT's return code)
+  std::string solver_status;  ///< the backend's own word (e.g. IPOPT's return code)
   int iterations = 0;
-  double solve_time_s = 0.0;   ///< wall time of the solve
+  double solve_time_s = 0.0;  ///< wall time of the solve
   double objective = 0.0;
   double max_constraint_violation = 0.0;  ///< on the returned point, unscaled
-  PrimalDual solution;         ///< last iterate (even when not converged)
+  PrimalDual solution;                    ///< last iterate (even when not converged)
   bool converged() const {
     return status == SolveStatus::kSuccess || status == SolveStatus::kAcceptable;
   }
