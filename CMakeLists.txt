@@ -37,6 +37,7 @@ add_library(quadnav_core
   src/ocp/multiple_shooting_problem.cpp
   src/ocp/nmpc.cpp
   src/ocp/solution_check.cpp
+  src/ocp/open_loop.cpp
   src/solvers/nlp.cpp
   src/report/files.cpp
   src/report/csv.cpp

@@ -85,18 +85,8 @@ int runFly(FlyArgs a) {
   opt.seed = a.seed;
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
-  IpoptSolver solver = [&] {
-    try {
-      return IpoptSolver(ipoptSettings(a.control));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
-  }();
-  try {
-    ensureDirectory(a.out);
-  } catch (const std::runtime_error& e) {
-    throw UsageError(e.what());
-  }
+  IpoptSolver solver = makeSolver(a.control);
+  prepareOutputDirectory(a.out);
 
   const Params truth = flightParams(c, a.perturb, a.perturb_gravity, a.seed);
 

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "control_options.hpp"
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/report/csv.hpp"
 #include "quadnav/report/files.hpp"
@@ -28,20 +29,8 @@ int runSolve(const SolveArgs& a) {
   applyLogLevel(a.control);
   const Course c = loadCourse(a.course);
   const NmpcOptions nopt = nmpcOptions(a.control);
-  IpoptSolver solver = [&] {
-    try {
-      return IpoptSolver(ipoptSettings(a.control));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
-  }();
-  if (!a.out.empty()) {
-    try {
-      ensureDirectory(a.out);
-    } catch (const std::runtime_error& e) {
-      throw UsageError(e.what());
-    }
-  }
+  IpoptSolver solver = makeSolver(a.control);
+  if (!a.out.empty()) prepareOutputDirectory(a.out);
   PlanResult plan;
   Trajectory guess;
   std::string why;
@@ -49,15 +38,10 @@ int runSolve(const SolveArgs& a) {
     std::cerr << a.course << ": " << why << "\n";
     return kExitMissionFailed;
   }
-  MultipleShootingProblem problem(c, nopt.ocp);
   const int N = c.timing.totalSteps();
-  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = problem.pack(guess);
-  SolveRequest req;
-  req.max_iterations = nopt.cold_max_iterations;
-  const SolveResult r = solver.solve(problem, start, req);
-  const Trajectory sol = problem.unpack(r.solution.z);
+  const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, solver, nopt.cold_max_iterations);
+  const SolveResult& r = ol.result;
+  const Trajectory& sol = ol.trajectory;
   const SolutionCheck chk = checkSolution(c, sol, c.vehicle.params, 0.0);
   const bool success = r.converged() && chk.ok();
 
@@ -65,8 +49,7 @@ int runSolve(const SolveArgs& a) {
               std::string(toString(r.status)).c_str(), r.solver_status.c_str(), r.iterations,
               1e3 * r.solve_time_s, r.objective, r.max_constraint_violation);
   std::printf("problem  N = %d, %d variables, %d constraints, guess %s\n", N,
-              problem.dimensions().variables, problem.dimensions().constraints,
-              a.control.guess.c_str());
+              ol.dimensions.variables, ol.dimensions.constraints, a.control.guess.c_str());
   std::printf(
       "check    dense re-simulation (10 sub-steps per interval): %s, min clearance %.4f m, "
       "terminal window %s (excess %.2e m), max defect %.2e\n",
@@ -92,8 +75,8 @@ int runSolve(const SolveArgs& a) {
                      {"solver_status", r.solver_status},
                      {"course", c.name},
                      {"horizon", N},
-                     {"variables", problem.dimensions().variables},
-                     {"constraints", problem.dimensions().constraints},
+                     {"variables", ol.dimensions.variables},
+                     {"constraints", ol.dimensions.constraints},
                      {"guess", a.control.guess},
                      {"collision_free", chk.clearance.collisionFree()},
                      {"min_clearance_m", chk.clearance.min_clearance},

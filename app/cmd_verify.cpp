@@ -90,7 +90,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   opt.nmpc = nmpcOptions(a.control);
   opt.noise = parseNoise(a.noise);
   opt.seed = flight_seed;
-  IpoptSolver solver(ipoptSettings(a.control));
+  IpoptSolver solver = makeSolver(a.control);
   const FlightResult r =
       flyClosedLoop(c, flightParams(c, a.perturb, false, flight_seed), guess, opt, solver);
   std::vector<double> st;

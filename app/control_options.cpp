@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/report/files.hpp"
 #include "quadnav/report/log.hpp"
 
 namespace quadnav::app {
@@ -71,6 +72,22 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
     throw UsageError(e.what());
   }
   return s;
+}
+
+IpoptSolver makeSolver(const ControlArgs& a) {
+  try {
+    return IpoptSolver(ipoptSettings(a));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+void prepareOutputDirectory(const std::string& dir) {
+  try {
+    ensureDirectory(dir);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
 }
 
 NmpcOptions nmpcOptions(const ControlArgs& a) {

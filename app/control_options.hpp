@@ -35,6 +35,10 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc);
 /// Applies --log-level; throws UsageError on a bad value.
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
+/// The IPOPT backend with the defaults and the --ipopt overrides; a bad option is a UsageError.
+IpoptSolver makeSolver(const ControlArgs& a);
+/// Creates an output directory; failure is a UsageError naming it.
+void prepareOutputDirectory(const std::string& dir);
 NmpcOptions nmpcOptions(const ControlArgs& a);
 
 /// Plans the course with A* (or nothing for --guess straight) and builds the first guess;

@@ -10,6 +10,7 @@
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/model/discrete_model.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
+#include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
@@ -155,13 +156,10 @@ void BM_ColdSolve(benchmark::State& state) {
   static const char* const names[] = {"default", "rotated", "flyover", "narrow10", "maze"};
   const Course c = course(names[state.range(0)]);
   const PlanResult plan = planCourse(c, PlannerOptions{});
-  MultipleShootingProblem problem(c, OcpOptions{});
-  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = problem.pack(courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps));
+  const Trajectory guess = courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
   IpoptSolver solver;
   SolveResult r;
-  for (auto _ : state) r = solver.solve(problem, start, SolveRequest{200, false});
+  for (auto _ : state) r = solveOpenLoop(c, OcpOptions{}, guess, solver, 200).result;
   state.SetLabel(names[state.range(0)]);
   state.counters["iterations"] = r.iterations;
   state.counters["converged"] = r.converged();

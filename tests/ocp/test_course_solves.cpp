@@ -3,6 +3,7 @@
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/model/discrete_model.hpp"
 #include "quadnav/ocp/nmpc.hpp"
+#include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
@@ -26,15 +27,11 @@ class CourseSolve : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(CourseSolve, ConvergesAndHoldsOnDenseResimulation) {
   const Course c = course(GetParam());
-  MultipleShootingProblem problem(c, OcpOptions{});
-  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = problem.pack(astarGuess(c));
   IpoptSolver solver;
-  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
-  ASSERT_TRUE(r.converged()) << r.solver_status;
-  EXPECT_LT(r.max_constraint_violation, 1e-3);
-  const SolutionCheck chk = checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0);
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_TRUE(s.result.converged()) << s.result.solver_status;
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
   EXPECT_TRUE(chk.clearance.collisionFree())
       << chk.clearance.first_violation->what << " at " << chk.clearance.first_violation->t
       << " s, depth " << chk.clearance.first_violation->depth;
@@ -49,28 +46,20 @@ TEST(CourseSolve, EffortWeightZeroWorks) {
   const Course c = course("default");
   OcpOptions o;
   o.effort_weight = 0.0;
-  MultipleShootingProblem problem(c, o);
-  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = problem.pack(astarGuess(c));
   IpoptSolver solver;
-  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
-  ASSERT_TRUE(r.converged()) << r.solver_status;
-  EXPECT_TRUE(checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0).ok());
+  const OpenLoopSolution s = solveOpenLoop(c, o, astarGuess(c), solver, 200);
+  ASSERT_TRUE(s.result.converged()) << s.result.solver_status;
+  EXPECT_TRUE(checkSolution(c, s.trajectory, c.vehicle.params, 0.0).ok());
 }
 
 TEST(CourseSolve, SoftThrustLimitIsRespectedOrPenalised) {
   Course c = course("default");
   c.vehicle.limits.total_thrust_max = 1.95;  // hover needs 1.892 N
-  MultipleShootingProblem problem(c, OcpOptions{});
-  ASSERT_TRUE(problem.thrustLimitActive());
-  problem.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = problem.pack(astarGuess(c));
+  ASSERT_TRUE(MultipleShootingProblem(c, OcpOptions{}).thrustLimitActive());
   IpoptSolver solver;
-  const SolveResult r = solver.solve(problem, start, SolveRequest{200, false});
-  ASSERT_TRUE(r.converged()) << r.solver_status;
-  const SolutionCheck chk = checkSolution(c, problem.unpack(r.solution.z), c.vehicle.params, 0.0);
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_TRUE(s.result.converged()) << s.result.solver_status;
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
   // The exact penalty keeps the total within the limit up to the solver tolerance.
   EXPECT_LT(chk.thrust_excess, 1e-2);
   EXPECT_TRUE(chk.ok());
