@@ -58,7 +58,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   replay << "quadnav generate --seed " << course_seed << " --obstacles " << gopt.obstacles
          << (a.rotate ? " --rotate" : "") << " --out run-" << index << ".json && quadnav fly run-"
          << index << ".json --perturb " << a.perturb << " --seed " << flight_seed << " --noise "
-         << a.noise;
+         << a.noise << (a.control.guess != "astar" ? " --guess " + a.control.guess : "");
   json line{{"run", index},
             {"course_seed", course_seed},
             {"flight_seed", flight_seed},

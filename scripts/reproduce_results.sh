@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Regenerates the figures of docs/results.md from scratch (about 15 minutes on 2 cores).
+# Usage: scripts/reproduce_results.sh [build/quadnav] [output dir]
+set -euo pipefail
+Q=${1:-build/quadnav}
+D=${2:-build/results}
+mkdir -p "$D"
+echo "== 1. Section IX: 200 random courses, 1-10 obstacles, 20 % perturbation, default noise, A* guess"
+"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --out "$D/astar.jsonl" 2>/dev/null || true
+echo "== 2. Section VI: the same courses and flights with the straight-line guess"
+"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --guess straight --out "$D/straight.jsonl" 2>/dev/null || true
+echo "== 3. Table I: control effort with and without the effort term (seed 1, 20 % perturbation)"
+echo "| course | effort weight | success | effort [N^2] | mean total thrust [N] | max total thrust [N] |"
+echo "|---|---|---|---|---|---|"
+for c in default flyover narrow10; do
+  for w in 1000 0; do
+    "$Q" fly "courses/$c.json" --perturb 0.2 --seed 1 --effort-weight "$w" --out "$D/t1-$c-$w" >/dev/null 2>&1 || true
+    python3 - "$D/t1-$c-$w" "$c" "$w" <<'PY'
+import csv, json, sys
+d, c, w = sys.argv[1:]
+s = json.load(open(f"{d}/summary.json"))
+rows = list(csv.DictReader(open(f"{d}/steps.csv")))
+tot = [sum(float(r[f"u{i}"]) for i in range(1, 5)) for r in rows]
+print(f"| {c} | {w} | {s['success']} | {s['effort']:.4g} | {sum(tot)/len(tot):.4f} | {s['max_total_thrust']:.4f} |")
+PY
+  done
+done
+echo "== 4. Table III: compute per course (closed loop, default course, seeds 1-5) and exact vs limited-memory Hessian (open loop)"
+bench/bench_closed_loop.sh "$Q" 1 2 3 4 5
+for h in exact limited-memory; do
+  printf "%s: " "$h"; "$Q" solve courses/default.json --ipopt hessian_approximation=$h | head -1
+done
