@@ -207,13 +207,10 @@ int runFly(FlyArgs a) {
       {"steps", r.steps.size()}};
   std::vector<double> tp(r.first_plan.x.size());
   for (std::size_t k = 0; k < tp.size(); ++k) tp[k] = k * r.first_plan.dt;
-  std::string path_csv = "x,y,z\n";
-  for (const auto& p : plan.path)
-    path_csv += formatNumber(p[0]) + "," + formatNumber(p[1]) + "," + formatNumber(p[2]) + "\n";
   writeFileAtomic(a.out + "/plant.csv", stateInputCsv(r.plant.t, r.plant.x, r.plant.u));
   writeFileAtomic(a.out + "/steps.csv", stepsCsv(r));
   writeFileAtomic(a.out + "/plan0.csv", stateInputCsv(tp, r.first_plan.x, r.first_plan.u));
-  writeFileAtomic(a.out + "/path.csv", path_csv);
+  writeFileAtomic(a.out + "/path.csv", pointsCsv(plan.path));
   writeFileAtomic(a.out + "/course.json", courseToJson(c).dump(2) + "\n");
   writeFileAtomic(a.out + "/summary.json", summary.dump(2) + "\n");
   std::printf(

@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/planning/path.hpp"
+#include "quadnav/report/csv.hpp"
 #include "quadnav/report/files.hpp"
 
 namespace quadnav::app {
@@ -43,9 +44,7 @@ int runPlan(const PlanArgs& a) {
   std::printf("path     %.3f m (grid path %.3f m, straight line %.3f m), %zu waypoints\n", r.length,
               r.grid_length, (c.target.position - c.start.position).norm(), pts.size());
   if (!a.out.empty()) {
-    std::string csv = "x,y,z\n";
-    for (const auto& p : pts)
-      csv += formatNumber(p[0]) + "," + formatNumber(p[1]) + "," + formatNumber(p[2]) + "\n";
+    const std::string csv = pointsCsv(pts);
     const auto parent = std::filesystem::path(a.out).parent_path();
     try {
       if (!parent.empty()) ensureDirectory(parent.string());

@@ -23,4 +23,11 @@ std::string stateInputCsv(const std::vector<double>& t, const std::vector<State>
   return s;
 }
 
+std::string pointsCsv(const std::vector<Eigen::Vector3d>& points) {
+  std::string s = "x,y,z\n";
+  for (const auto& p : points)
+    s += formatNumber(p[0]) + "," + formatNumber(p[1]) + "," + formatNumber(p[2]) + "\n";
+  return s;
+}
+
 }  // namespace quadnav

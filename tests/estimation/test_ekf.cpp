@@ -5,6 +5,7 @@
 
 #include "quadnav/estimation/ekf.hpp"
 #include "quadnav/model/discrete_model.hpp"
+#include "quadnav/sim/identification.hpp"
 #include "quadnav/sim/plant.hpp"
 
 namespace quadnav {
@@ -30,6 +31,16 @@ struct HoverRun {
     return Input(uh + r + p - y + e + lift, uh - r + p + y + lift, uh - r - p - y - e + lift,
                  uh + r - p + y + lift);
   }
+  /// One filter cycle at step k: update with a measurement of x, choose u from the estimate,
+  /// predict, and advance the true state x by one period. Returns u and the update's result.
+  std::pair<Input, bool> step(int k, Ekf& ekf, Sensor& sensor, State& x) const {
+    const bool accepted = ekf.update(sensor.measure(x));
+    const Input u = input(k, ekf.state());
+    ekf.predict(u);
+    x = rk4Steps([&](const State& s, const Input& v) { return dynamics(s, v, truth); }, x, u, 0.1,
+                 10);
+    return {u, accepted};
+  }
 };
 
 TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
@@ -39,11 +50,7 @@ TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
   Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
   Sensor sensor(MeasurementNoise{}, 3);
   for (int k = 0; k < 1000; ++k) {
-    ASSERT_TRUE(ekf.update(sensor.measure(x)));
-    const Input u = run.input(k, ekf.state());
-    ekf.predict(u);
-    x = rk4Steps([&](const State& s, const Input& v) { return dynamics(s, v, run.truth); }, x, u,
-                 0.1, 10);
+    ASSERT_TRUE(run.step(k, ekf, sensor, x).second);
     const AugMatrix& P = ekf.covariance();
     ASSERT_TRUE(P.allFinite()) << k;
     ASSERT_EQ(P, P.transpose()) << k;
@@ -65,13 +72,8 @@ TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
   std::vector<State> xs;
   std::vector<Input> us;
   for (int k = 0; k < 300; ++k) {
-    ekf.update(sensor.measure(x));
-    const Input u = run.input(k, ekf.state());
-    ekf.predict(u);
     xs.push_back(x);
-    us.push_back(u);
-    x = rk4Steps([&](const State& s, const Input& v) { return dynamics(s, v, run.truth); }, x, u,
-                 0.1, 10);
+    us.push_back(run.step(k, ekf, sensor, x).first);
   }
   xs.push_back(x);
   const Params est = ekf.params();
@@ -80,14 +82,10 @@ TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
   const double ratio_nom = run.nominal[kThrustGain] / run.nominal[kMass];
   EXPECT_LT(std::abs(ratio_est / ratio_true - 1.0), 0.25 * std::abs(ratio_nom / ratio_true - 1.0));
   // One-step and 1-s (10-step) open-loop prediction error over the last 100 steps.
+  const std::vector<State> x_end(xs.begin() + 200, xs.end());
+  const std::vector<Input> u_end(us.begin() + 200, us.end());
   auto error = [&](const Params& th, int horizon) {
-    double e = 0.0;
-    for (std::size_t k = 200; k + horizon < xs.size(); ++k) {
-      State p = xs[k];
-      for (int h = 0; h < horizon; ++h) p = discreteStep<double, double>(p, us[k + h], th, 0.1);
-      e += (p - xs[k + horizon]).head<9>().norm();
-    }
-    return e;
+    return predictionError(x_end, u_end, th, 0.1, horizon);
   };
   EXPECT_LT(error(est, 1), 0.5 * error(run.nominal, 1));
   EXPECT_LT(error(est, 10), 0.5 * error(run.nominal, 10));

@@ -13,4 +13,7 @@ namespace quadnav {
 std::string stateInputCsv(const std::vector<double>& t, const std::vector<State>& x,
                           const std::vector<Input>& u);
 
+/// Header "x,y,z" then one row per point (spec/outputs.md, `quadnav plan`).
+std::string pointsCsv(const std::vector<Eigen::Vector3d>& points);
+
 }  // namespace quadnav
