@@ -42,6 +42,9 @@ add_library(quadnav_core
   src/report/files.cpp
   src/report/csv.cpp
   src/report/log.cpp
+  src/report/html_page.cpp
+  src/report/flight_report.cpp
+  src/report/batch_report.cpp
   src/estimation/ekf.cpp
   src/sim/plant.cpp
   src/sim/flight_check.cpp
@@ -66,11 +69,34 @@ add_executable(quadnav
   app/cmd_fly.cpp
   app/cmd_generate.cpp
   app/cmd_verify.cpp
+  app/cmd_report.cpp
 )
 target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
 target_compile_definitions(quadnav PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(quadnav PRIVATE ${QUADNAV_WARNINGS})
 set_target_properties(quadnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Report assets, staged next to the program (build/share/quadnav) where loadReportAssets() finds
+# them: the page script and style from web/, plotly.js as fetched by npm from web/package-lock.json.
+set(QUADNAV_PLOTLY ${PROJECT_SOURCE_DIR}/web/node_modules/plotly.js-dist-min/plotly.min.js)
+set(QUADNAV_SHARE ${PROJECT_BINARY_DIR}/share/quadnav)
+if(EXISTS ${QUADNAV_PLOTLY})
+  set(QUADNAV_ASSETS ${PROJECT_SOURCE_DIR}/web/report.js ${PROJECT_SOURCE_DIR}/web/report.css
+                     ${QUADNAV_PLOTLY})
+  set(QUADNAV_STAGED ${QUADNAV_SHARE}/report.js ${QUADNAV_SHARE}/report.css
+                     ${QUADNAV_SHARE}/plotly.min.js)
+  add_custom_command(OUTPUT ${QUADNAV_STAGED}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${QUADNAV_SHARE}
+    COMMAND ${CMAKE_COMMAND} -E copy ${QUADNAV_ASSETS} ${QUADNAV_SHARE}
+    DEPENDS ${QUADNAV_ASSETS}
+    COMMENT "Staging report assets in share/quadnav")
+  add_custom_target(quadnav_assets ALL DEPENDS ${QUADNAV_STAGED})
+  install(FILES ${QUADNAV_ASSETS} DESTINATION share/quadnav)
+else()
+  message(WARNING "plotly.js not found (${QUADNAV_PLOTLY}): run scripts/setup.sh (npm ci in "
+                  "web/); quadnav will fly but write no report")
+endif()
+install(TARGETS quadnav RUNTIME DESTINATION bin)
 
 if(QUADNAV_BUILD_TESTS)
   enable_testing()

@@ -2,16 +2,19 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: run test setup build bench clean
+.PHONY: run test setup setup-browser build bench clean
 
 run: build
 	./$(BUILD)/quadnav fly courses/default.json --perturb 0.2 --seed 1 --out $(BUILD)/run
 
-test: build
+test: setup-browser build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
 setup:
 	@scripts/setup.sh
+
+setup-browser:
+	@scripts/setup.sh --browser
 
 build: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release

@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "control_options.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/report/csv.hpp"
 #include "quadnav/report/files.hpp"
+#include "quadnav/report/flight_report.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/sim/identification.hpp"
 
@@ -30,6 +32,7 @@ struct FlyArgs {
   std::string noise = "default";
   double input_noise = 0.0;
   bool no_estimator = false;
+  bool no_report = false;
   ControlArgs control;
 };
 
@@ -87,6 +90,13 @@ int runFly(FlyArgs a) {
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
   IpoptSolver solver = makeSolver(a.control);
   prepareOutputDirectory(a.out);
+  // Looked up before flying, so a missing installation is said at once; the flight still runs.
+  std::optional<ReportAssets> assets;
+  if (!a.no_report) try {
+      assets = loadReportAssets();
+    } catch (const std::runtime_error& e) {
+      std::cerr << "warning: no report will be written: " << e.what() << "\n";
+    }
 
   const Params truth = flightParams(c, a.perturb, a.perturb_gravity, a.seed);
 
@@ -216,6 +226,11 @@ int runFly(FlyArgs a) {
   std::printf(
       "wrote    %s/{plant.csv, steps.csv, summary.json, path.csv, plan0.csv, course.json}\n",
       a.out.c_str());
+  if (assets) {
+    writeFlightReport(a.out, *assets);
+    std::printf("report   %s/report.html (overview image %s/overview.svg)\n", a.out.c_str(),
+                a.out.c_str());
+  }
   return v.success ? kExitOk : kExitMissionFailed;
 }
 
@@ -237,6 +252,7 @@ void addFlyCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--no-report", a->no_report, "Do not write report.html and overview.svg");
   cmd->add_flag("--no-estimator", a->no_estimator,
                 "Feed the NMPC the raw measurement and nominal parameters (no EKF)");
   addControlOptions(cmd, a->control, true);

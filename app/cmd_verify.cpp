@@ -12,6 +12,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -19,7 +20,9 @@
 #include "control_options.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/course/generator.hpp"
+#include "quadnav/report/batch_report.hpp"
 #include "quadnav/report/files.hpp"
+#include "quadnav/report/html_page.hpp"
 #include "quadnav/report/log.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 
@@ -43,6 +46,7 @@ struct VerifyArgs {
   bool rotate = false;
   std::vector<std::string> merge;
   std::string out;
+  std::string report;
   ControlArgs control;
 };
 
@@ -91,10 +95,14 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   opt.noise = parseNoise(a.noise);
   opt.seed = flight_seed;
   IpoptSolver solver = makeSolver(a.control);
-  const FlightResult r =
-      flyClosedLoop(c, flightParams(c, a.perturb, false, flight_seed), guess, opt, solver);
+  const Params truth = flightParams(c, a.perturb, false, flight_seed);
+  double sq = 0.0;  // RMS relative deviation of the 9 parameters from nominal
+  for (int i = 0; i < kNtheta; ++i) sq += std::pow(truth[i] / c.vehicle.params[i] - 1.0, 2);
+  line["perturbation_size"] = std::sqrt(sq / kNtheta);
+  const FlightResult r = flyClosedLoop(c, truth, guess, opt, solver);
   std::vector<double> st;
   for (const auto& s : r.steps) st.push_back(s.step_time_s);
+  line["step_times_s"] = st;
   line["feasible"] = true;
   line["success"] = r.verdict.success;
   line["failures"] = r.verdict.failures;
@@ -111,22 +119,6 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   return line;
 }
 
-std::string reasonOf(const std::string& f) {
-  for (const char* k : {"collision", "left the box", "target window missed", "the flight ended",
-                        "crashed", "infeasible", "error"})
-    if (f.rfind(k, 0) == 0) return k;
-  return f.substr(0, f.find(' ', 12));
-}
-
-// Wilson score interval for k successes in n trials, 95 %.
-std::pair<double, double> wilson(int k, int n) {
-  if (n == 0) return {0.0, 1.0};
-  const double z = 1.959963984540054, p = static_cast<double>(k) / n;
-  const double d = 1 + z * z / n, c = p + z * z / (2 * n);
-  const double w = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n));
-  return {(c - w) / d, (c + w) / d};
-}
-
 void printSummary(const std::vector<json>& lines) {
   int feasible = 0, ok = 0, crashed = 0;
   std::map<std::string, int> reasons;
@@ -140,14 +132,14 @@ void printSummary(const std::vector<json>& lines) {
     }
     ++feasible;
     if (l.value("success", false)) ++ok;
-    for (const auto& f : l["failures"]) ++reasons[reasonOf(f.get<std::string>())];
+    for (const auto& f : l["failures"]) ++reasons[failureReason(f.get<std::string>())];
     if (l.contains("compute")) {
       totals.push_back(l["compute"]["total_s"].get<double>());
       p99s.push_back(l["compute"]["step_p99_s"].get<double>());
       fallbacks += l["compute"]["fallbacks"].get<int>();
     }
   }
-  const auto [lo, hi] = wilson(ok, feasible);
+  const auto [lo, hi] = wilsonInterval(ok, feasible);
   std::printf("verify   %zu runs, %d feasible, %d crashed\n", lines.size(), feasible, crashed);
   std::printf("success  %d / %d feasible = %.1f %% (95 %% Wilson interval %.1f – %.1f %%)\n", ok,
               feasible, feasible ? 100.0 * ok / feasible : 0.0, 100 * lo, 100 * hi);
@@ -183,8 +175,23 @@ std::vector<json> readLines(const std::vector<std::string>& files) {
   return out;
 }
 
+void writeBatchReport(const std::string& file, const std::vector<json>& lines,
+                      const std::optional<ReportAssets>& assets) {
+  if (!assets) return;
+  try {
+    writeFileAtomic(file, htmlPage("quadnav verify: " + std::to_string(lines.size()) + " runs",
+                                   batchReportData(lines), *assets));
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+  std::printf("report   %s\n", file.c_str());
+}
+
 int runVerify(const VerifyArgs& a) {
   applyLogLevel(a.control);
+  // Found before any run, so a batch never ends without the report it was asked for.
+  std::optional<ReportAssets> assets;
+  if (!a.report.empty()) assets = loadReportAssets();
   if (!a.merge.empty()) {
     const std::vector<json> lines = readLines(a.merge);
     if (!a.out.empty()) {
@@ -193,6 +200,7 @@ int runVerify(const VerifyArgs& a) {
       writeFileAtomic(a.out, s);
     }
     printSummary(lines);
+    writeBatchReport(a.report, lines, assets);
     return kExitOk;
   }
   const auto range = parseRange(a.obstacles, "--obstacles");
@@ -322,6 +330,7 @@ int runVerify(const VerifyArgs& a) {
   }
   printSummary(lines);
   std::printf("wrote    %s\n", a.out.c_str());
+  writeBatchReport(a.report, lines, assets);
   bool all = true;
   for (const auto& l : lines)
     all = all && (!l.value("feasible", false) || l.value("success", false));
@@ -351,6 +360,8 @@ void addVerifyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--merge", a->merge, "Combine result files (shards) into one summary")
       ->expected(1, -1);
   cmd->add_option("--out", a->out, "results.jsonl to write");
+  cmd->add_option("--report", a->report,
+                  "Also write the batch report (HTML page, works offline) to this file");
   addControlOptions(cmd, a->control, true);
   cmd->callback([&action, a] { action = [a] { return runVerify(*a); }; });
 }

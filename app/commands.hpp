@@ -27,5 +27,6 @@ void addSolveCommand(CLI::App& app, Action& action);
 void addFlyCommand(CLI::App& app, Action& action);
 void addGenerateCommand(CLI::App& app, Action& action);
 void addVerifyCommand(CLI::App& app, Action& action);
+void addReportCommand(CLI::App& app, Action& action);
 
 }  // namespace quadnav::app

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   addFlyCommand(app, action);
   addGenerateCommand(app, action);
   addVerifyCommand(app, action);
+  addReportCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -16,6 +16,7 @@ add_executable(quadnav_tests
   solvers/test_ipopt_solver.cpp
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
+  report/test_reports.cpp
 )
 target_link_libraries(quadnav_tests PRIVATE quadnav_core quadnav_ipopt GTest::gtest GTest::gtest_main)
 target_compile_definitions(quadnav_tests PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -33,3 +34,25 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -E env SRC=${PROJECT_SOURCE_DIR}
            bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
 endif()
+
+# Reports: a flight and a small batch, then each page opened in headless Chromium (offline; every
+# plot and its traces checked; screenshots saved as build/report_flight.png, build/report_batch.png).
+find_program(NODE node)
+set(REPORT_DIR ${PROJECT_BINARY_DIR}/browser)
+add_test(NAME report_flight_run
+  COMMAND $<TARGET_FILE:quadnav> fly ${PROJECT_SOURCE_DIR}/courses/default.json --perturb 0.2
+          --seed 3 --out ${REPORT_DIR}/flight)
+add_test(NAME report_batch_run
+  COMMAND $<TARGET_FILE:quadnav> verify --runs 4 --obstacles 1-4 --seed 7 --jobs 2
+          --out ${REPORT_DIR}/batch.jsonl --report ${REPORT_DIR}/batch.html)
+set_tests_properties(report_flight_run PROPERTIES FIXTURES_SETUP report_flight)
+set_tests_properties(report_batch_run PROPERTIES FIXTURES_SETUP report_batch)
+add_test(NAME report_browser_flight
+  COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs ${PROJECT_SOURCE_DIR}/web
+          ${REPORT_DIR}/flight/report.html flight ${PROJECT_BINARY_DIR}/report_flight.png
+          ${REPORT_DIR}/flight/course.json)
+add_test(NAME report_browser_batch
+  COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs ${PROJECT_SOURCE_DIR}/web
+          ${REPORT_DIR}/batch.html batch ${PROJECT_BINARY_DIR}/report_batch.png)
+set_tests_properties(report_browser_flight PROPERTIES FIXTURES_REQUIRED report_flight)
+set_tests_properties(report_browser_batch PROPERTIES FIXTURES_REQUIRED report_batch)

@@ -73,8 +73,18 @@ assert isinstance(s["compute"]["fallbacks"], int) and s["seed"] == 3
 assert set(s["params_true"]) == set(s["params_estimated"]) and len(s["params_true"]) == 9
 PY
 # Same seed, same flight, bit for bit.
-"$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --out "$tmp/f2" >/dev/null 2>&1
+"$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --no-report --out "$tmp/f2" >/dev/null 2>&1
 cmp -s "$tmp/f/plant.csv" "$tmp/f2/plant.csv" || { echo "FAIL: same seed, different plant.csv"; fail=1; }
+# Reports: written by fly unless --no-report, rebuilt from the logs alone by `quadnav report`.
+for f in report.html overview.svg; do [ -s "$tmp/f/$f" ] || { echo "FAIL: fly wrote no $f"; fail=1; }; done
+[ -e "$tmp/f2/report.html" ] && { echo "FAIL: --no-report wrote report.html"; fail=1; }
+expect 0 "report.html" -- "$Q" report "$tmp/f2"
+cmp -s "$tmp/f/overview.svg" "$tmp/f2/overview.svg" || { echo "FAIL: report DIR differs from fly's"; fail=1; }
+[ -s "$tmp/f2/report.html" ] || { echo "FAIL: report DIR wrote no report.html"; fail=1; }
+expect 2 "cannot open file" -- "$Q" report "$tmp/nothing-here"
+mkdir -p "$tmp/broken" && cp "$tmp/f"/*.csv "$tmp/f"/*.json "$tmp/broken/" && echo '{' > "$tmp/broken/summary.json"
+expect 2 "summary.json: not JSON" -- "$Q" report "$tmp/broken"
+[ -e "$tmp/broken/report.html" ] && { echo "FAIL: report written from broken logs"; fail=1; }
 expect 2 "" -- "$Q" fly "$C/default.json" --perturb 2
 expect 2 "--noise loud" -- "$Q" fly "$C/default.json" --noise loud --out "$tmp/bad2"
 [ -e "$tmp/bad2" ] && { echo "FAIL: output written for a bad option"; fail=1; }
@@ -101,6 +111,6 @@ key = lambda l: (l["run"], l["course_seed"], l["flight_seed"], l["success"], l.g
 assert sorted(map(key, a)) == sorted(map(key, m)), "merged results differ from the unsharded run"
 PY
 expect 2 "--shard" -- "$Q" verify --runs 4 --shard 2/2 --out "$tmp/x.jsonl"
-for sub in check plan solve fly generate verify; do expect 0 "Usage" -- "$Q" $sub --help; done
+for sub in check plan solve fly generate verify report; do expect 0 "Usage" -- "$Q" $sub --help; done
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

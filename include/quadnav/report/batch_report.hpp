@@ -1,0 +1,23 @@
+#pragma once
+// Statistics and the report page of a `quadnav verify` batch (one JSON object per run).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace quadnav {
+
+/// The reason class of a failure message ("collision", "left the box", "target window missed",
+/// "the flight ended", "crashed", "infeasible", "error", else the message's first words).
+std::string failureReason(const std::string& failure);
+
+/// Wilson score interval (95 %) of a success probability from k successes in n trials;
+/// [0, 1] when n = 0.
+std::pair<double, double> wilsonInterval(int k, int n);
+
+/// Everything the batch page draws (kind "batch"): totals with the interval, failure reasons
+/// with the indices of their runs, per-run figures (obstacles, perturbation size, compute,
+/// step times, replay command) and the success rate per obstacle count.
+nlohmann::json batchReportData(const std::vector<nlohmann::json>& lines);
+
+}  // namespace quadnav

@@ -1,0 +1,92 @@
+#include "quadnav/report/batch_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace quadnav {
+
+using nlohmann::json;
+
+std::string failureReason(const std::string& f) {
+  for (const char* k : {"collision", "left the box", "target window missed", "the flight ended",
+                        "crashed", "infeasible", "error"})
+    if (f.rfind(k, 0) == 0) return k;
+  return f.substr(0, f.find(' ', 12));
+}
+
+std::pair<double, double> wilsonInterval(int k, int n) {
+  if (n == 0) return {0.0, 1.0};
+  const double z = 1.959963984540054, p = static_cast<double>(k) / n;
+  const double d = 1 + z * z / n, c = p + z * z / (2 * n);
+  const double w = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n));
+  return {std::max(0.0, (c - w) / d), std::min(1.0, (c + w) / d)};
+}
+
+json batchReportData(const std::vector<json>& lines) {
+  int feasible = 0, ok = 0, crashed = 0, infeasible = 0;
+  std::map<std::string, std::vector<int>> reasons;
+  std::map<int, std::pair<int, int>> by_obstacles;  // count → (success, feasible)
+  json runs = json::array();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const json& l = lines[i];
+    const bool is_feasible = l.value("feasible", false), success = l.value("success", false);
+    const int obstacles = l.value("obstacles", -1);
+    if (l.value("crashed", false)) ++crashed;
+    if (!is_feasible) ++infeasible;
+    if (is_feasible) {
+      ++feasible;
+      if (success) ++ok;
+      if (obstacles >= 0) {
+        auto& b = by_obstacles[obstacles];
+        b.first += success ? 1 : 0;
+        ++b.second;
+      }
+    }
+    json failures = l.value("failures", json::array());
+    std::map<std::string, bool> seen;  // a run counts once per reason
+    for (const auto& f : failures)
+      if (f.is_string()) {
+        const std::string r =
+            is_feasible ? failureReason(f.get<std::string>()) : "infeasible (not counted)";
+        if (!seen[r]) reasons[r].push_back(static_cast<int>(i));
+        seen[r] = true;
+      }
+    const json compute = l.value("compute", json::object());
+    runs.push_back({{"run", l.value("run", static_cast<int>(i))},
+                    {"feasible", is_feasible},
+                    {"success", success},
+                    {"obstacles", obstacles},
+                    {"perturbation_size", l.value("perturbation_size", json(nullptr))},
+                    {"failures", failures},
+                    {"replay", l.value("replay", "")},
+                    {"total_s", compute.value("total_s", json(nullptr))},
+                    {"step_times_s", l.value("step_times_s", json::array())}});
+  }
+  const auto [lo, hi] = wilsonInterval(ok, feasible);
+  json reason_json = json::object();
+  for (const auto& [r, idx] : reasons) reason_json[r] = idx;
+  json by = json::array();
+  for (const auto& [n, b] : by_obstacles) {
+    const auto [blo, bhi] = wilsonInterval(b.first, b.second);
+    by.push_back({{"obstacles", n},
+                  {"success", b.first},
+                  {"feasible", b.second},
+                  {"rate", static_cast<double>(b.first) / b.second},
+                  {"interval", {blo, bhi}}});
+  }
+  return {{"kind", "batch"},
+          {"totals",
+           {{"runs", lines.size()},
+            {"feasible", feasible},
+            {"infeasible", infeasible},
+            {"crashed", crashed},
+            {"success", ok},
+            {"rate", feasible ? static_cast<double>(ok) / feasible : 0.0},
+            {"interval", {lo, hi}}}},
+          {"reasons", reason_json},
+          {"runs", runs},
+          {"by_obstacles", by}};
+}
+
+}  // namespace quadnav
