@@ -60,10 +60,12 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     log.horizon = s.horizon;
     if (j == 0) out.first_plan = s.plan;
 
+    // A plan is applied only when every number in it is finite, whatever status the solver
+    // claims (a backend bug or a NaN in the model must not reach the rotors).
+    const bool finite = s.result.solution.z.allFinite() && !s.plan.u.empty();
     const bool usable_cap = s.result.status == SolveStatus::kIterationCap &&
-                            s.result.max_constraint_violation <= opt.capped_violation_max &&
-                            !s.plan.u.empty() && s.plan.u[0].allFinite();
-    if (s.result.converged() || usable_cap) {
+                            s.result.max_constraint_violation <= opt.capped_violation_max;
+    if (finite && (s.result.converged() || usable_cap)) {
       last_plan = s.plan;
       plan_age = 0;
       have_plan = true;
@@ -80,8 +82,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       else
         log.u = Input::Constant(hoverThrust(th_hat));
       log::warning("step " + std::to_string(j) + ": solve " +
-                   std::string(toString(s.result.status)) + " (" + s.result.solver_status +
-                   "), fallback to " + (have_plan ? "the shifted previous plan" : "hover"));
+                   std::string(toString(s.result.status)) + " (" + s.result.solver_status + ")" +
+                   (finite ? "" : " with non-finite values") + ", fallback to " +
+                   (have_plan ? "the shifted previous plan" : "hover"));
     }
     log.u = log.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     applied.push_back(log.u);

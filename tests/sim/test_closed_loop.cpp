@@ -24,8 +24,9 @@ Params perturbed(const Course& c, std::uint64_t seed) {
 // Wraps the IPOPT backend and fails on chosen steps (failure injection).
 class FailingSolver : public NlpSolver {
  public:
-  explicit FailingSolver(std::vector<int> fail_at, SolveStatus how = SolveStatus::kFailure)
-      : fail_at_(std::move(fail_at)), how_(how) {}
+  explicit FailingSolver(std::vector<int> fail_at, SolveStatus how = SolveStatus::kFailure,
+                         bool nan = false)
+      : fail_at_(std::move(fail_at)), how_(how), nan_(nan) {}
   std::string name() const override { return "failing-ipopt"; }
   SolveResult solve(const SparseNlp& nlp, const PrimalDual& start,
                     const SolveRequest& req) override {
@@ -36,7 +37,7 @@ class FailingSolver : public NlpSolver {
     r.status = how_;
     r.solver_status = "injected";
     r.solution = start;
-    if (how_ == SolveStatus::kFailure) r.solution.z.setConstant(std::nan(""));
+    if (how_ == SolveStatus::kFailure || nan_) r.solution.z.setConstant(std::nan(""));
     r.max_constraint_violation = 1.0;  // a capped iterate too bad to apply
     return r;
   }
@@ -45,6 +46,7 @@ class FailingSolver : public NlpSolver {
   IpoptSolver inner_;
   std::vector<int> fail_at_;
   SolveStatus how_;
+  bool nan_;
   int calls_ = 0;
 };
 
@@ -119,6 +121,22 @@ TEST(ClosedLoop, ACappedIterateWithLargeViolationFallsBack) {
       flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[20].fallback);
   EXPECT_EQ(r.steps[20].status, SolveStatus::kIterationCap);
+}
+
+TEST(ClosedLoop, ANaNSolutionReportedAsSuccessIsNotApplied) {
+  // A solver that claims success but returns NaN: the loop must not trust the status word.
+  const Course c = course("default");
+  FailingSolver solver({15, 30}, SolveStatus::kSuccess, true);
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+  for (int k : {15, 30}) {
+    EXPECT_TRUE(r.steps[k].fallback) << k;
+    EXPECT_EQ(r.steps[k].solver_status, "injected") << k;  // what steps.csv logs
+    EXPECT_TRUE(r.steps[k].u.allFinite()) << k;
+  }
+  EXPECT_EQ(r.fallbacks, 2);
+  for (const auto& x : r.plant.x) ASSERT_TRUE(x.allFinite());
+  EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
 }
 
 TEST(FlightCheck, NamesAMissedTargetWindow) {
