@@ -10,15 +10,30 @@ endif()
 
 option(QUADNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QUADNAV_BUILD_BENCH "Build the Google Benchmark executables" OFF)
+set(QUADNAV_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, e.g. address,undefined (make test-sanitize)")
+option(QUADNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; make fuzz)" OFF)
+
+if(QUADNAV_SANITIZE)
+  # Every finding is fatal: UBSan does not recover, so a test cannot pass over undefined behaviour.
+  add_compile_options(-fsanitize=${QUADNAV_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${QUADNAV_SANITIZE})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
 set(QUADNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Wno-restrict)
+
+if(QUADNAV_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # Core library: everything except the IPOPT backend.
 add_library(quadnav_core
@@ -70,6 +85,7 @@ add_executable(quadnav
   app/cmd_generate.cpp
   app/cmd_verify.cpp
   app/cmd_report.cpp
+  app/limits.cpp
 )
 target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
 target_compile_definitions(quadnav PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

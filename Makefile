@@ -2,7 +2,11 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: run test setup setup-browser build bench clean
+SAN_BUILD ?= build-sanitize
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+
+.PHONY: run test test-sanitize fuzz setup setup-browser setup-fuzz build bench clean
 
 run: build
 	./$(BUILD)/quadnav fly courses/default.json --perturb 0.2 --seed 1 --out $(BUILD)/run
@@ -10,11 +14,30 @@ run: build
 test: setup-browser build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
+# The unit tests and the program's exit-code tests under AddressSanitizer + UBSan (every finding
+# fatal, leaks included).
+test-sanitize: setup
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADNAV_SANITIZE=address,undefined
+	cmake --build $(SAN_BUILD) -j$(JOBS)
+	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j$(JOBS) -E '^(report_|cli_mutated_courses|clang_format)'
+
+# libFuzzer on the course reader and the planner, FUZZ_SECONDS each (clang, ASan + UBSan).
+fuzz: setup-fuzz
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DQUADNAV_FUZZ=ON
+	cmake --build $(FUZZ_BUILD) -j$(JOBS)
+	scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
 setup:
 	@scripts/setup.sh
 
 setup-browser:
 	@scripts/setup.sh --browser
+
+setup-fuzz:
+	@scripts/setup.sh --fuzz
 
 build: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 
 namespace quadnav::app {
@@ -12,7 +13,7 @@ namespace {
 constexpr double kRad2Deg = 180.0 / std::numbers::pi;
 
 int runCheck(const std::string& path) {
-  const Course c = loadCourse(path);
+  const Course c = loadLimitedCourse(path);
   const auto& b = c.box;
   std::printf("course %s: valid (%s)\n", c.name.c_str(), path.c_str());
   if (!c.description.empty()) std::printf("  %s\n", c.description.c_str());

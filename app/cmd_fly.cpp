@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "control_options.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/report/csv.hpp"
 #include "quadnav/report/files.hpp"
@@ -79,7 +80,7 @@ nlohmann::json paramsJson(const Params& p) {
 int runFly(FlyArgs a) {
   applyLogLevel(a.control);
   if (a.course.empty()) a.course = defaultCoursePath();
-  const Course c = loadCourse(a.course);
+  const Course c = loadLimitedCourse(a.course);
   if (a.out.empty()) a.out = "quadnav-out/" + c.name;
   ClosedLoopOptions opt;
   opt.nmpc = nmpcOptions(a.control);

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "commands.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/course/generator.hpp"
 #include "quadnav/planning/path.hpp"
@@ -46,7 +47,7 @@ int runGenerate(const GenerateArgs& a) {
   opt.min_gap = a.min_gap;
   const Course c = generateCourse(a.seed, opt);
   const std::string text = courseToJson(c).dump(2) + "\n";
-  parseCourse(text, "generated course");  // a generated course is always valid
+  parseCourse(text, "generated course", runLimits().course);  // a generated course is always valid
   const PlanResult plan = planCourse(c, PlannerOptions{});
   if (a.out.empty()) {
     std::cout << text;

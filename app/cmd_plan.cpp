@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/report/csv.hpp"
@@ -21,9 +22,10 @@ struct PlanArgs {
 };
 
 int runPlan(const PlanArgs& a) {
-  const Course c = loadCourse(a.course);
+  const Course c = loadLimitedCourse(a.course);
   PlannerOptions opt;
   opt.grid.resolution = a.resolution;
+  opt.grid.max_cells = runLimits().max_grid_cells;
   opt.deadline_s = a.deadline;
   PlanResult r;
   try {

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "control_options.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
@@ -27,7 +28,7 @@ struct SolveArgs {
 
 int runSolve(const SolveArgs& a) {
   applyLogLevel(a.control);
-  const Course c = loadCourse(a.course);
+  const Course c = loadLimitedCourse(a.course);
   const NmpcOptions nopt = nmpcOptions(a.control);
   IpoptSolver solver = makeSolver(a.control);
   if (!a.out.empty()) prepareOutputDirectory(a.out);

@@ -18,6 +18,7 @@
 
 #include "commands.hpp"
 #include "control_options.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/course/generator.hpp"
 #include "quadnav/report/batch_report.hpp"
@@ -50,6 +51,18 @@ struct VerifyArgs {
   ControlArgs control;
 };
 
+// The commands that replay run `index` alone (course and flight from the same seeds).
+std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> range) {
+  const std::uint64_t course_seed = deriveSeed(a.seed, index, 0);
+  std::ostringstream replay;
+  replay << "quadnav generate --seed " << course_seed << " --obstacles "
+         << obstacleCount(course_seed, range) << (a.rotate ? " --rotate" : "") << " --out run-"
+         << index << ".json && quadnav fly run-" << index << ".json --perturb " << a.perturb
+         << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise
+         << (a.control.guess != "astar" ? " --guess " + a.control.guess : "");
+  return replay.str();
+}
+
 // One run, in the child process: generate, plan, fly, judge; the JSON line.
 json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   const std::uint64_t course_seed = deriveSeed(a.seed, index, 0);
@@ -58,11 +71,6 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   gopt.obstacles = obstacleCount(course_seed, {range.first, range.second});
   gopt.rotate_box = a.rotate;
   const Course c = generateCourse(course_seed, gopt);
-  std::ostringstream replay;
-  replay << "quadnav generate --seed " << course_seed << " --obstacles " << gopt.obstacles
-         << (a.rotate ? " --rotate" : "") << " --out run-" << index << ".json && quadnav fly run-"
-         << index << ".json --perturb " << a.perturb << " --seed " << flight_seed << " --noise "
-         << a.noise << (a.control.guess != "astar" ? " --guess " + a.control.guess : "");
   json line{{"run", index},
             {"course_seed", course_seed},
             {"flight_seed", flight_seed},
@@ -77,7 +85,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"flyable_obstacles",
                std::count_if(c.obstacles.begin(), c.obstacles.end(),
                              [&](const EllipticCylinder& o) { return c.canFlyOver(o); })}}},
-            {"replay", replay.str()}};
+            {"replay", replayCommand(a, index, range)}};
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
   Trajectory guess;
@@ -244,6 +252,8 @@ int runVerify(const VerifyArgs& a) {
       const pid_t pid = fork();
       if (pid == 0) {
         close(p[0]);
+        armTimeLimit(runLimits().run_time_limit_s, "verify run " + std::to_string(run),
+                     kExitRunTimeLimit);
         std::string s;
         try {
           log::setLevel(log::Level::kError);
@@ -293,11 +303,21 @@ int runVerify(const VerifyArgs& a) {
         l = json::parse(c.data);
       } catch (const json::exception&) {
         const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-        l = json{{"run", c.run},
-                 {"feasible", true},
-                 {"success", false},
-                 {"crashed", true},
-                 {"failures", {"crashed (signal " + std::to_string(sig) + ")"}}};
+        if (WIFEXITED(status) && WEXITSTATUS(status) == kExitRunTimeLimit)
+          l = json{{"run", c.run},
+                   {"feasible", true},
+                   {"success", false},
+                   {"failures",
+                    {"timeout: the run exceeded its limit of " +
+                     formatNumber(runLimits().run_time_limit_s) + " s (--run-time-limit)"}},
+                   {"obstacles", obstacleCount(deriveSeed(a.seed, c.run, 0), range)},
+                   {"replay", replayCommand(a, c.run, range)}};
+        else
+          l = json{{"run", c.run},
+                   {"feasible", true},
+                   {"success", false},
+                   {"crashed", true},
+                   {"failures", {"crashed (signal " + std::to_string(sig) + ")"}}};
       }
       ++done;
       if (l.value("success", false)) ++ok;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "commands.hpp"
+#include "limits.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/report/files.hpp"
 #include "quadnav/report/log.hpp"
@@ -112,6 +113,7 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
   if (a.guess == "astar") {
     PlannerOptions po;
     po.grid.resolution = a.resolution;
+    po.grid.max_cells = runLimits().max_grid_cells;
     try {
       plan = planCourse(c, po);
     } catch (const std::length_error& e) {

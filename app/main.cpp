@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
 
 int main(int argc, char** argv) {
@@ -10,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "quadnav 0.1.0");
   Action action;
+  addLimitOptions(app);
+  app.fallthrough();  // the limits may follow the subcommand
   addCheckCommand(app, action);
   addPlanCommand(app, action);
   addSolveCommand(app, action);
@@ -29,6 +32,10 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitBadInput;
   }
+  const std::string command = app.get_subcommands().front()->get_name();
+  const double limit = runLimits().time_limit_s;
+  armTimeLimit(limit >= 0 ? limit : (command == "verify" ? 0.0 : 600.0), "quadnav " + command,
+               kExitTimeLimit);
   try {
     return action ? action() : kExitInternal;
   } catch (const quadnav::CourseError& e) {

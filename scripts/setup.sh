@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what quadnav needs that is missing (idempotent): Debian packages with apt, and the
 # report's web assets with npm from web/package-lock.json.
-# Usage: scripts/setup.sh [--browser]   (--browser adds Chromium for the report's browser test)
+# Usage: scripts/setup.sh [--browser] [--fuzz]   (--browser: Chromium for the report's browser test;
+# --fuzz: clang and its runtime for libFuzzer)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohmann-json3-dev
@@ -9,6 +10,7 @@ pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohman
 for arg in "$@"; do
   case "$arg" in
     --browser) pkgs+=(chromium) ;;
+    --fuzz) pkgs+=(clang libclang-rt-14-dev) ;;
     *) echo "setup: unknown option $arg" >&2; exit 2 ;;
   esac
 done

@@ -17,9 +17,11 @@ add_executable(quadnav_tests
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
   report/test_reports.cpp
+  regressions/test_regressions.cpp
 )
 target_link_libraries(quadnav_tests PRIVATE quadnav_core quadnav_ipopt GTest::gtest GTest::gtest_main)
 target_compile_definitions(quadnav_tests PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(quadnav_tests PRIVATE ${PROJECT_SOURCE_DIR})  # fuzz/fuzz_inputs.hpp
 target_compile_options(quadnav_tests PRIVATE ${QUADNAV_WARNINGS})
 gtest_discover_tests(quadnav_tests DISCOVERY_TIMEOUT 60)
 
@@ -27,6 +29,12 @@ gtest_discover_tests(quadnav_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_exit_codes
   COMMAND ${CMAKE_COMMAND} -E env QUADNAV=$<TARGET_FILE:quadnav> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_exit_codes.sh)
+
+# A few hundred randomly mutated course files: no subcommand crashes, hangs or leaves output.
+find_package(Python3 COMPONENTS Interpreter)
+add_test(NAME cli_mutated_courses
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mutated_courses.py
+          $<TARGET_FILE:quadnav> ${PROJECT_SOURCE_DIR}/courses 300)
 
 # Formatting (STYLE.md): clang-format, Google base style, 100 columns.
 find_program(CLANG_FORMAT clang-format)

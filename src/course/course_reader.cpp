@@ -191,7 +191,11 @@ CourseError::CourseError(std::string source, std::vector<std::string> problems)
       source_(std::move(source)),
       problems_(std::move(problems)) {}
 
-Course parseCourse(const std::string& text, const std::string& source) {
+Course parseCourse(const std::string& text, const std::string& source, const CourseLimits& limits) {
+  if (text.size() > limits.max_bytes)
+    throw CourseError(source,
+                      {"course of " + std::to_string(text.size()) + " bytes exceeds the limit of " +
+                       std::to_string(limits.max_bytes) + " bytes"});
   json doc;
   DuplicateKeyFinder dups;
   try {
@@ -318,6 +322,9 @@ Course parseCourse(const std::string& text, const std::string& source) {
     const json& obs = doc["obstacles"];
     if (!obs.is_array()) {
       rd.problem("obstacles", "must be an array, got " + Reader::typeName(obs));
+    } else if (obs.size() > limits.max_obstacles) {
+      rd.problem("obstacles", std::to_string(obs.size()) + " obstacles exceed the limit of " +
+                                  std::to_string(limits.max_obstacles));
     } else {
       for (std::size_t i = 0; i < obs.size(); ++i) {
         const std::string path = "obstacles[" + std::to_string(i) + "]";
@@ -381,13 +388,19 @@ Course parseCourse(const std::string& text, const std::string& source) {
   return c;
 }
 
-Course loadCourse(const std::string& path) {
+Course loadCourse(const std::string& path, const CourseLimits& limits) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw CourseError(path, {"is a directory"});
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > limits.max_bytes)
+    throw CourseError(path, {"file of " + std::to_string(size) + " bytes exceeds the limit of " +
+                             std::to_string(limits.max_bytes) + " bytes"});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CourseError(path, {"cannot open file"});
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw CourseError(path, {"cannot read file"});
-  return parseCourse(ss.str(), path);
+  return parseCourse(ss.str(), path, limits);
 }
 
 json courseToJson(const Course& c) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -48,16 +50,21 @@ bool OccupancyGrid::lineOfSight(const Eigen::Vector3d& a, const Eigen::Vector3d&
 OccupancyGrid buildOccupancyGrid(const Course& course, const GridOptions& opt) {
   if (!(opt.resolution > 0.0)) throw std::invalid_argument("grid resolution must be > 0");
   const Eigen::Vector3d& size = course.box.size();
-  Eigen::Vector3i dims;
-  std::int64_t cells = 1;
-  for (int i = 0; i < 3; ++i) {
-    dims[i] = std::max(1, static_cast<int>(std::ceil(size[i] / opt.resolution - 1e-9)));
-    cells *= dims[i];
+  // Counted in floating point first: a huge box over a fine resolution overflows any integer.
+  double cells_d = 1.0;
+  for (int i = 0; i < 3; ++i) cells_d *= std::max(1.0, std::ceil(size[i] / opt.resolution - 1e-9));
+  // Cells are indexed by int, whatever the configured limit.
+  const std::int64_t limit = std::min<std::int64_t>(opt.max_cells, std::numeric_limits<int>::max());
+  if (!(cells_d <= static_cast<double>(limit))) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%.3g", cells_d);
+    throw std::length_error(std::string("grid of ") + count + " cells exceeds the limit of " +
+                            std::to_string(limit) +
+                            " (raise it with --max-grid-cells or coarsen the resolution)");
   }
-  if (cells > opt.max_cells)
-    throw std::length_error("grid of " + std::to_string(cells) + " cells exceeds the limit of " +
-                            std::to_string(opt.max_cells) +
-                            " (raise it or coarsen the resolution)");
+  Eigen::Vector3i dims;
+  for (int i = 0; i < 3; ++i)
+    dims[i] = std::max(1, static_cast<int>(std::ceil(size[i] / opt.resolution - 1e-9)));
   OccupancyGrid grid(dims, opt.resolution, -0.5 * size, course.box.center(), course.box.rotation());
   const double radius = course.vehicle.limits.radius;
   const double clearance = opt.clearance >= 0.0 ? opt.clearance : course.inflation() + radius;

@@ -10,7 +10,7 @@ using nlohmann::json;
 
 std::string failureReason(const std::string& f) {
   for (const char* k : {"collision", "left the box", "target window missed", "the flight ended",
-                        "crashed", "infeasible", "error"})
+                        "crashed", "timeout", "infeasible", "error"})
     if (f.rfind(k, 0) == 0) return k;
   return f.substr(0, f.find(' ', 12));
 }

@@ -111,6 +111,27 @@ key = lambda l: (l["run"], l["course_seed"], l["flight_seed"], l["success"], l.g
 assert sorted(map(key, a)) == sorted(map(key, m)), "merged results differ from the unsharded run"
 PY
 expect 2 "--shard" -- "$Q" verify --runs 4 --shard 2/2 --out "$tmp/x.jsonl"
+# Limits (configurable): course size, obstacle count, grid cells, wall-clock time per command and
+# per verify run; a time limit ends the command with exit 1, a message and no output file.
+expect 2 "4 obstacles exceed the limit of 3" -- "$Q" check "$C/default.json" --max-obstacles 3
+expect 2 "4 obstacles exceed the limit of 3" -- "$Q" --max-obstacles 3 check "$C/default.json"
+expect 2 "bytes exceeds the limit of 100 bytes" -- "$Q" plan "$C/default.json" --max-course-bytes 100
+expect 2 "exceeds the limit of 1000" -- "$Q" plan "$C/default.json" --max-grid-cells 1000 --out "$tmp/g.csv"
+[ -e "$tmp/g.csv" ] && { echo "FAIL: output written past the grid limit"; fail=1; }
+expect 2 "is a directory" -- "$Q" check "$C"
+expect 1 "exceeded its time limit of 0.3 s" -- "$Q" fly "$C/default.json" --time-limit 0.3 --out "$tmp/tl"
+[ -e "$tmp/tl/summary.json" ] && { echo "FAIL: a timed-out fly wrote summary.json"; fail=1; }
+expect 1 "timeout" -- "$Q" verify --runs 2 --obstacles 1 --jobs 2 --run-time-limit 0.3 --out "$tmp/to.jsonl"
+grep -q '"timeout: the run exceeded its limit of 0.3 s' "$tmp/to.jsonl" || { echo "FAIL: verify timeout not in results"; fail=1; }
+# An infeasible course (target time far too short) ends with exit 1 and says what failed.
+python3 - "$C/default.json" "$tmp/rush.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["timing"]["target_time"] = 0.6
+c["timing"]["hold_time"] = 0.2
+json.dump(c, open(sys.argv[2], "w"))
+PY
+expect 1 "FAILED" -- "$Q" fly "$tmp/rush.json" --no-report --out "$tmp/rush"
 for sub in check plan solve fly generate verify report; do expect 0 "Usage" -- "$Q" $sub --help; done
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

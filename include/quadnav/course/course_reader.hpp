@@ -22,11 +22,20 @@ class CourseError : public std::runtime_error {
   std::vector<std::string> problems_;
 };
 
-/// Parses and validates course text; `source` names it in messages. Throws CourseError.
-Course parseCourse(const std::string& text, const std::string& source = "<course>");
+/// Bounds on what a course may ask for, so a hostile file cannot exhaust memory.
+struct CourseLimits {
+  std::size_t max_bytes = 16u << 20;  ///< largest course text [bytes]
+  std::size_t max_obstacles = 1000;   ///< most obstacles
+};
 
-/// Reads and validates the course file at `path`. Throws CourseError.
-Course loadCourse(const std::string& path);
+/// Parses and validates course text; `source` names it in messages. Throws CourseError (also
+/// when the text or its obstacle list exceeds `limits`).
+Course parseCourse(const std::string& text, const std::string& source = "<course>",
+                   const CourseLimits& limits = {});
+
+/// Reads and validates the course file at `path` (its size checked before reading). Throws
+/// CourseError.
+Course loadCourse(const std::string& path, const CourseLimits& limits = {});
 
 /// The course as a `quadnav-course/1` JSON object (all keys written out, angles in degrees);
 /// parseCourse(courseToJson(c).dump()) reproduces c.

@@ -8,7 +8,8 @@
 namespace quadnav {
 
 /// The reason class of a failure message ("collision", "left the box", "target window missed",
-/// "the flight ended", "crashed", "infeasible", "error", else the message's first words).
+/// "the flight ended", "crashed", "timeout", "infeasible", "error", else the message's first
+/// words).
 std::string failureReason(const std::string& failure);
 
 /// Wilson score interval (95 %) of a success probability from k successes in n trials;
