@@ -50,17 +50,24 @@ set(REPORT_DIR ${PROJECT_BINARY_DIR}/browser)
 add_test(NAME report_flight_run
   COMMAND $<TARGET_FILE:quadnav> fly ${PROJECT_SOURCE_DIR}/courses/default.json --perturb 0.2
           --seed 3 --out ${REPORT_DIR}/flight)
+# The batch page from 4 real runs merged with two canned failures (tests/browser/failures.jsonl), so
+# the failure lists and replay commands are rendered too.
 add_test(NAME report_batch_run
   COMMAND $<TARGET_FILE:quadnav> verify --runs 4 --obstacles 1-4 --seed 7 --jobs 2
-          --out ${REPORT_DIR}/batch.jsonl --report ${REPORT_DIR}/batch.html)
+          --out ${REPORT_DIR}/batch.jsonl)
+add_test(NAME report_batch_merge
+  COMMAND $<TARGET_FILE:quadnav> verify --merge ${REPORT_DIR}/batch.jsonl
+          ${CMAKE_CURRENT_SOURCE_DIR}/browser/failures.jsonl --report ${REPORT_DIR}/batch.html)
 set_tests_properties(report_flight_run PROPERTIES FIXTURES_SETUP report_flight)
-set_tests_properties(report_batch_run PROPERTIES FIXTURES_SETUP report_batch)
+set_tests_properties(report_batch_run PROPERTIES FIXTURES_SETUP report_batch_runs)
+set_tests_properties(report_batch_merge PROPERTIES FIXTURES_REQUIRED report_batch_runs
+                                                   FIXTURES_SETUP report_batch)
 add_test(NAME report_browser_flight
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs ${PROJECT_SOURCE_DIR}/web
           ${REPORT_DIR}/flight/report.html flight ${PROJECT_BINARY_DIR}/report_flight.png
           ${REPORT_DIR}/flight/course.json)
 add_test(NAME report_browser_batch
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs ${PROJECT_SOURCE_DIR}/web
-          ${REPORT_DIR}/batch.html batch ${PROJECT_BINARY_DIR}/report_batch.png)
+          ${REPORT_DIR}/batch.html batch ${PROJECT_BINARY_DIR}/report_batch.png 2)
 set_tests_properties(report_browser_flight PROPERTIES FIXTURES_REQUIRED report_flight)
 set_tests_properties(report_browser_batch PROPERTIES FIXTURES_REQUIRED report_batch)

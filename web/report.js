@@ -160,7 +160,7 @@
     });
     section('Time histories', 'Shaded: the window [T_t, T_t + T_e] in which the vehicle must ' +
       'stay within ±' + fmt(c.target.tolerance) + ' m of the target; dotted: the NMPC\'s ' +
-      'tightened target time T_t − 5 T_s.');
+      'tightened target time T_t − ' + c.timing.terminal_margin_steps + ' T_s.');
     plot('position', 'time', 'Position vs target [m]', pos,
       { shapes: shapes, xaxis: { title: { text: 't [s]' } } });
     plot('attitude', 'time', 'Attitude [deg]', [line(f.t, deg(f.phi), 'roll φ'),

@@ -114,10 +114,15 @@ json flightReportData(const FlightLogs& logs) {
   course["obstacles"] = obs;
   course["start"] = point(c.start.position);
   course["target"] = {{"position", point(c.target.position)}, {"tolerance", c.target.tolerance}};
+  // The NMPC's tightened target time T_t − m·T_s (m = 5 unless the run said otherwise).
+  int margin = 5;
+  if (const auto it = logs.summary.find("control"); it != logs.summary.end() && it->is_object())
+    margin = it->value("terminal_margin_steps", 5);
   course["timing"] = {{"target_time", c.timing.target_time},
                       {"hold_time", c.timing.hold_time},
                       {"sample_time", c.timing.sample_time},
-                      {"nmpc_target_time", c.timing.target_time - 5.0 * c.timing.sample_time}};
+                      {"nmpc_target_time", c.timing.target_time - margin * c.timing.sample_time},
+                      {"terminal_margin_steps", margin}};
   const Params truth = paramsFrom(logs.summary.value("params_true", json()), c.true_vehicle.params);
   course["limits"] = {{"thrust_min", c.true_vehicle.limits.thrust_min},
                       {"thrust_max", c.true_vehicle.limits.thrust_max},

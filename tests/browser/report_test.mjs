@@ -1,5 +1,6 @@
 // Opens a quadnav report in headless Chromium and checks that it rendered, offline.
-// Usage: node report_test.mjs WEB_DIR REPORT.html flight|batch SCREENSHOT.png [COURSE.json]
+// Usage: node report_test.mjs WEB_DIR REPORT.html flight SCREENSHOT.png COURSE.json
+//        node report_test.mjs WEB_DIR REPORT.html batch SCREENSHOT.png FAILED_RUNS
 // Fails on any console error, page error, failed request or request leaving the page's file, and
 // when a plot is missing or has another number of traces than the course says it must have.
 import { createRequire } from 'node:module';
@@ -7,7 +8,8 @@ import { existsSync, readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [webDir, reportPath, kind, screenshot, coursePath] = process.argv.slice(2);
+const [webDir, reportPath, kind, screenshot, extra] = process.argv.slice(2);
+const coursePath = extra;
 if (!webDir || !reportPath || !kind || !screenshot) {
   console.error('usage: node report_test.mjs WEB_DIR REPORT.html flight|batch SCREENSHOT.png [COURSE.json]');
   process.exit(2);
@@ -85,6 +87,23 @@ try {
   if (kind === 'flight') {
     const header = await page.locator('.verdict').innerText();
     if (!/SUCCESS|FAILED/.test(header)) problems.push('no verdict in the header');
+  } else {
+    // Every reason links to its list; every failed run is listed once with its replay command.
+    const f = await page.evaluate(() => {
+      const links = [...document.querySelectorAll('a[href^="#reason-"]')];
+      return {
+        links: links.length,
+        dangling: links.filter((a) => !document.getElementById(a.getAttribute('href').slice(1))).length,
+        items: document.querySelectorAll('ol.replays li').length,
+        withCommand: [...document.querySelectorAll('ol.replays li')]
+          .filter((li) => /quadnav (generate|fly)/.test(li.querySelector('code')?.innerText || '')).length,
+      };
+    });
+    const failed = Number(extra || 0);
+    if (f.dangling) problems.push(`${f.dangling} failure-reason links lead nowhere`);
+    if (failed > 0 && f.links === 0) problems.push('no failure reasons listed');
+    if (f.items !== failed) problems.push(`${f.items} failed runs listed, expected ${failed}`);
+    if (f.withCommand !== failed) problems.push(`${f.withCommand} replay commands, expected ${failed}`);
   }
   await page.screenshot({ path: screenshot, fullPage: true });
 } finally {
