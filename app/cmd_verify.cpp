@@ -140,11 +140,13 @@ void printSummary(const std::vector<json>& lines) {
     }
     ++feasible;
     if (l.value("success", false)) ++ok;
-    for (const auto& f : l["failures"]) ++reasons[failureReason(f.get<std::string>())];
+    for (const auto& f : l.value("failures", json::array()))
+      ++reasons[failureReason(f.get<std::string>())];
     if (l.contains("compute")) {
-      totals.push_back(l["compute"]["total_s"].get<double>());
-      p99s.push_back(l["compute"]["step_p99_s"].get<double>());
-      fallbacks += l["compute"]["fallbacks"].get<int>();
+      const json& c = l["compute"];
+      if (c.contains("total_s")) totals.push_back(c["total_s"].get<double>());
+      if (c.contains("step_p99_s")) p99s.push_back(c["step_p99_s"].get<double>());
+      fallbacks += c.value("fallbacks", 0);
     }
   }
   const auto [lo, hi] = wilsonInterval(ok, feasible);
@@ -160,6 +162,39 @@ void printSummary(const std::vector<json>& lines) {
         percentile(totals, 1), 1e3 * percentile(p99s, 0.5), 1e3 * percentile(p99s, 1), fallbacks);
 }
 
+// What a result line must look like to be summarised: the keys verify writes, each of its type
+// where present (hand-edited or foreign files are bad input, not an internal error).
+std::string resultLineProblem(const json& l) {
+  if (!l.is_object()) return "not a JSON object";
+  if (!l.contains("run") || !l["run"].is_number_integer()) return "\"run\" must be an integer";
+  for (const char* k : {"feasible", "success", "crashed"})
+    if (l.contains(k) && !l[k].is_boolean()) return std::string("\"") + k + "\" must be true/false";
+  for (const char* k : {"obstacles"})
+    if (l.contains(k) && !l[k].is_number_integer())
+      return std::string("\"") + k + "\" must be an integer";
+  if (l.contains("perturbation_size") && !l["perturbation_size"].is_number() &&
+      !l["perturbation_size"].is_null())
+    return "\"perturbation_size\" must be a number";
+  if (l.contains("replay") && !l["replay"].is_string()) return "\"replay\" must be a string";
+  if (l.contains("failures")) {
+    if (!l["failures"].is_array()) return "\"failures\" must be an array";
+    for (const auto& f : l["failures"])
+      if (!f.is_string()) return "\"failures\" must hold strings";
+  }
+  if (l.contains("step_times_s")) {
+    if (!l["step_times_s"].is_array()) return "\"step_times_s\" must be an array";
+    for (const auto& v : l["step_times_s"])
+      if (!v.is_number()) return "\"step_times_s\" must hold numbers";
+  }
+  if (l.contains("compute")) {
+    const json& c = l["compute"];
+    if (!c.is_object()) return "\"compute\" must be an object";
+    for (const auto& [k, v] : c.items())
+      if (!v.is_number()) return "\"compute." + k + "\" must be a number";
+  }
+  return "";
+}
+
 std::vector<json> readLines(const std::vector<std::string>& files) {
   std::map<int, json> byRun;
   for (const auto& f : files) {
@@ -172,7 +207,12 @@ std::vector<json> readLines(const std::vector<std::string>& files) {
       if (text.empty()) continue;
       try {
         json l = json::parse(text);
-        byRun.emplace(l.at("run").get<int>(), std::move(l));
+        if (const std::string why = resultLineProblem(l); !why.empty())
+          throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + why + ")");
+        const int run = l["run"].get<int>();
+        if (!byRun.emplace(run, std::move(l)).second)
+          std::fprintf(stderr, "warning: %s:%d: run %d appears again; the first line is kept\n",
+                       f.c_str(), n, run);
       } catch (const json::exception& e) {
         throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + e.what() + ")");
       }

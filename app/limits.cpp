@@ -69,6 +69,18 @@ void armTimeLimit(double seconds, const std::string& what, int code) {
   setitimer(ITIMER_REAL, &t, nullptr);
 }
 
-Course loadLimitedCourse(const std::string& path) { return loadCourse(path, runLimits().course); }
+Course loadLimitedCourse(const std::string& path) {
+  try {
+    return loadCourse(path, runLimits().course);
+  } catch (const CourseError& e) {
+    // Say which option raises a limit the course ran into.
+    std::vector<std::string> problems = e.problems();
+    for (auto& p : problems) {
+      if (p.find("bytes exceeds the limit") != std::string::npos) p += " (--max-course-bytes)";
+      if (p.find("obstacles exceed the limit") != std::string::npos) p += " (--max-obstacles)";
+    }
+    throw CourseError(e.source(), problems);
+  }
+}
 
 }  // namespace quadnav::app

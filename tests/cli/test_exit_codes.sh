@@ -111,6 +111,10 @@ key = lambda l: (l["run"], l["course_seed"], l["flight_seed"], l["success"], l.g
 assert sorted(map(key, a)) == sorted(map(key, m)), "merged results differ from the unsharded run"
 PY
 expect 2 "--shard" -- "$Q" verify --runs 4 --shard 2/2 --out "$tmp/x.jsonl"
+echo '{"run": 3, "failures": [1]}' > "$tmp/badres.jsonl"
+expect 2 "badres.jsonl:1: not a result line (\"failures\" must hold strings)" -- "$Q" verify --merge "$tmp/badres.jsonl" --report "$tmp/bad.html"
+[ -e "$tmp/bad.html" ] && { echo "FAIL: report written from a bad results file"; fail=1; }
+expect 0 "appears again" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/s0.jsonl"
 # Limits (configurable): course size, obstacle count, grid cells, wall-clock time per command and
 # per verify run; a time limit ends the command with exit 1, a message and no output file.
 expect 2 "4 obstacles exceed the limit of 3" -- "$Q" check "$C/default.json" --max-obstacles 3
