@@ -25,14 +25,8 @@ int runPlan(const PlanArgs& a) {
   const Course c = loadLimitedCourse(a.course);
   PlannerOptions opt;
   opt.grid.resolution = a.resolution;
-  opt.grid.max_cells = runLimits().max_grid_cells;
   opt.deadline_s = a.deadline;
-  PlanResult r;
-  try {
-    r = planCourse(c, opt);
-  } catch (const std::length_error& e) {
-    throw UsageError(e.what());
-  }
+  const PlanResult r = planWithinLimits(c, opt);
   std::printf("grid     %d cells at %.3g m, %d occupied (clearance %.3f m), built in %.1f ms\n",
               r.grid_cells, a.resolution, r.occupied_cells, c.inflation() + c.vehicle.limits.radius,
               1e3 * r.grid_time_s);

@@ -113,12 +113,7 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
   if (a.guess == "astar") {
     PlannerOptions po;
     po.grid.resolution = a.resolution;
-    po.grid.max_cells = runLimits().max_grid_cells;
-    try {
-      plan = planCourse(c, po);
-    } catch (const std::length_error& e) {
-      throw UsageError(e.what());
-    }
+    plan = planWithinLimits(c, po);
     if (!plan.solved()) {
       why = plan.message;
       return false;

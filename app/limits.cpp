@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
+
+#include "commands.hpp"
 
 namespace quadnav::app {
 
@@ -26,7 +29,12 @@ void onAlarm(int) {
 }  // namespace
 
 RunLimits& runLimits() {
-  static RunLimits limits;
+  static RunLimits limits = [] {
+    RunLimits l;
+    l.course.max_bytes_name = "--max-course-bytes";
+    l.course.max_obstacles_name = "--max-obstacles";
+    return l;
+  }();
   return limits;
 }
 
@@ -69,17 +77,14 @@ void armTimeLimit(double seconds, const std::string& what, int code) {
   setitimer(ITIMER_REAL, &t, nullptr);
 }
 
-Course loadLimitedCourse(const std::string& path) {
+Course loadLimitedCourse(const std::string& path) { return loadCourse(path, runLimits().course); }
+
+PlanResult planWithinLimits(const Course& course, PlannerOptions opt) {
+  opt.grid.max_cells = runLimits().max_grid_cells;
   try {
-    return loadCourse(path, runLimits().course);
-  } catch (const CourseError& e) {
-    // Say which option raises a limit the course ran into.
-    std::vector<std::string> problems = e.problems();
-    for (auto& p : problems) {
-      if (p.find("bytes exceeds the limit") != std::string::npos) p += " (--max-course-bytes)";
-      if (p.find("obstacles exceed the limit") != std::string::npos) p += " (--max-obstacles)";
-    }
-    throw CourseError(e.source(), problems);
+    return planCourse(course, opt);
+  } catch (const std::length_error& e) {
+    throw UsageError(std::string(e.what()) + "; the limit is --max-grid-cells");
   }
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/planning/path.hpp"
 
 namespace quadnav::app {
 
@@ -36,5 +37,9 @@ void armTimeLimit(double seconds, const std::string& what, int code);
 
 /// Loads a course within runLimits().course.
 Course loadLimitedCourse(const std::string& path);
+
+/// planCourse with the grid bounded by runLimits().max_grid_cells; a grid over it is a
+/// UsageError (exit 2) naming the option.
+PlanResult planWithinLimits(const Course& course, PlannerOptions opt);
 
 }  // namespace quadnav::app

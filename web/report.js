@@ -46,7 +46,6 @@
   }
   const line = (x, y, name, extra) => Object.assign({ type: 'scatter', mode: 'lines', x: x, y: y,
     name: name }, extra || {});
-  const constant = (x, v) => x.map(() => v);
   const neg = (a) => a.map((v) => (v === null ? null : -v));
   const deg = (a) => a.map((v) => (v === null ? null : v * 180 / Math.PI));
 

@@ -191,11 +191,17 @@ CourseError::CourseError(std::string source, std::vector<std::string> problems)
       source_(std::move(source)),
       problems_(std::move(problems)) {}
 
+namespace {
+
+std::string sizeProblem(std::uintmax_t bytes, const CourseLimits& limits) {
+  return "course of " + std::to_string(bytes) + " bytes exceeds the limit of " +
+         std::to_string(limits.max_bytes) + " bytes (" + limits.max_bytes_name + ")";
+}
+
+}  // namespace
+
 Course parseCourse(const std::string& text, const std::string& source, const CourseLimits& limits) {
-  if (text.size() > limits.max_bytes)
-    throw CourseError(source,
-                      {"course of " + std::to_string(text.size()) + " bytes exceeds the limit of " +
-                       std::to_string(limits.max_bytes) + " bytes"});
+  if (text.size() > limits.max_bytes) throw CourseError(source, {sizeProblem(text.size(), limits)});
   json doc;
   DuplicateKeyFinder dups;
   try {
@@ -324,7 +330,8 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
       rd.problem("obstacles", "must be an array, got " + Reader::typeName(obs));
     } else if (obs.size() > limits.max_obstacles) {
       rd.problem("obstacles", std::to_string(obs.size()) + " obstacles exceed the limit of " +
-                                  std::to_string(limits.max_obstacles));
+                                  std::to_string(limits.max_obstacles) + " (" +
+                                  limits.max_obstacles_name + ")");
     } else {
       for (std::size_t i = 0; i < obs.size(); ++i) {
         const std::string path = "obstacles[" + std::to_string(i) + "]";
@@ -392,9 +399,7 @@ Course loadCourse(const std::string& path, const CourseLimits& limits) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw CourseError(path, {"is a directory"});
   const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > limits.max_bytes)
-    throw CourseError(path, {"file of " + std::to_string(size) + " bytes exceeds the limit of " +
-                             std::to_string(limits.max_bytes) + " bytes"});
+  if (!ec && size > limits.max_bytes) throw CourseError(path, {sizeProblem(size, limits)});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CourseError(path, {"cannot open file"});
   std::ostringstream ss;

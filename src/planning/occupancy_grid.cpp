@@ -59,8 +59,7 @@ OccupancyGrid buildOccupancyGrid(const Course& course, const GridOptions& opt) {
     char count[32];
     std::snprintf(count, sizeof count, "%.3g", cells_d);
     throw std::length_error(std::string("grid of ") + count + " cells exceeds the limit of " +
-                            std::to_string(limit) +
-                            " (raise it with --max-grid-cells or coarsen the resolution)");
+                            std::to_string(limit) + " (raise the limit or coarsen the resolution)");
   }
   Eigen::Vector3i dims;
   for (int i = 0; i < 3; ++i)

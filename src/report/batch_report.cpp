@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace quadnav {
 
@@ -44,13 +45,12 @@ json batchReportData(const std::vector<json>& lines) {
       }
     }
     json failures = l.value("failures", json::array());
-    std::map<std::string, bool> seen;  // a run counts once per reason
+    std::set<std::string> seen;  // a run counts once per reason
     for (const auto& f : failures)
       if (f.is_string()) {
         const std::string r =
             is_feasible ? failureReason(f.get<std::string>()) : "infeasible (not counted)";
-        if (!seen[r]) reasons[r].push_back(static_cast<int>(i));
-        seen[r] = true;
+        if (seen.insert(r).second) reasons[r].push_back(static_cast<int>(i));
       }
     const json compute = l.value("compute", json::object());
     runs.push_back({{"run", l.value("run", static_cast<int>(i))},

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -17,15 +16,6 @@ namespace quadnav {
 namespace {
 
 using nlohmann::json;
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open (is this a `quadnav fly` output folder?)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // NaN and infinities have no JSON form; the page shows them as gaps.
 json numbers(const std::vector<double>& v) {
@@ -71,12 +61,12 @@ json obstacleJson(const Course& c, const EllipticCylinder& o) {
 FlightLogs readFlightLogs(const std::string& dir) {
   FlightLogs l;
   l.course = loadCourse(dir + "/course.json");
-  l.plant = CsvTable::parse(readText(dir + "/plant.csv"), dir + "/plant.csv");
-  l.steps = CsvTable::parse(readText(dir + "/steps.csv"), dir + "/steps.csv");
-  l.path = CsvTable::parse(readText(dir + "/path.csv"), dir + "/path.csv");
-  l.plan = CsvTable::parse(readText(dir + "/plan0.csv"), dir + "/plan0.csv");
+  l.plant = CsvTable::parse(readFileText(dir + "/plant.csv"), dir + "/plant.csv");
+  l.steps = CsvTable::parse(readFileText(dir + "/steps.csv"), dir + "/steps.csv");
+  l.path = CsvTable::parse(readFileText(dir + "/path.csv"), dir + "/path.csv");
+  l.plan = CsvTable::parse(readFileText(dir + "/plan0.csv"), dir + "/plan0.csv");
   try {
-    l.summary = json::parse(readText(dir + "/summary.json"));
+    l.summary = json::parse(readFileText(dir + "/summary.json"));
   } catch (const json::exception& e) {
     throw std::runtime_error(dir + "/summary.json: not JSON (" + e.what() + ")");
   }
@@ -226,26 +216,11 @@ struct Panel {
 };
 
 std::string polyline(const Panel& p, const std::vector<double>& a, const std::vector<double>& b,
-                     const std::string& style) {
-  std::string s = "<polyline fill=\"none\" " + style + " points=\"";
+                     const std::string& style, const std::string& fill = "none") {
+  std::string s = "<polyline fill=\"" + fill + "\" " + style + " points=\"";
   for (std::size_t i = 0; i < a.size(); ++i)
     if (std::isfinite(a[i]) && std::isfinite(b[i])) s += p.at(a[i], b[i]) + " ";
   return s + "\"/>\n";
-}
-
-std::string xmlEscape(const std::string& s) {
-  std::string o;
-  for (char ch : s) {
-    if (ch == '&')
-      o += "&amp;";
-    else if (ch == '<')
-      o += "&lt;";
-    else if (ch == '>')
-      o += "&gt;";
-    else
-      o += ch;
-  }
-  return o;
 }
 
 }  // namespace
@@ -276,7 +251,7 @@ std::string overviewSvg(const FlightLogs& logs) {
     << "\" viewBox=\"0 0 " << W << " " << H << "\" font-family=\"sans-serif\" font-size=\"13\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   const bool ok = logs.summary.value("success", false);
-  s << "<text x=\"20\" y=\"22\" font-size=\"16\" font-weight=\"bold\">" << xmlEscape(c.name)
+  s << "<text x=\"20\" y=\"22\" font-size=\"16\" font-weight=\"bold\">" << escapeMarkup(c.name)
     << (ok ? " — success" : " — FAILED") << "</text>\n";
   s << "<text x=\"20\" y=\"42\" fill=\"#555\">grey: obstacles (light: can be flown over), dashed: "
        "inflated by ρ = "

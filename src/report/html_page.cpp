@@ -3,25 +3,29 @@
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "quadnav/report/files.hpp"
 
 namespace quadnav {
 
 namespace {
 
-bool readWhole(const std::filesystem::path& p, std::string& out) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return false;
-  std::ostringstream s;
-  s << in.rdbuf();
-  out = s.str();
-  return static_cast<bool>(in) || in.eof();
+// Inside a <script> element only "</script" (any case) ends it; "<\\/script" means the same
+// to JavaScript wherever it can appear (strings, regular expressions, comments).
+std::string scriptSafe(std::string s) {
+  std::string lower = s;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (std::size_t i = lower.rfind("</script"); i != std::string::npos;
+       i = i == 0 ? std::string::npos : lower.rfind("</script", i - 1))
+    s.replace(i, 2, "<\\/");
+  return s;
 }
 
-std::string escapeHtml(const std::string& s) {
+}  // namespace
+
+std::string escapeMarkup(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
@@ -44,19 +48,6 @@ std::string escapeHtml(const std::string& s) {
   return o;
 }
 
-// Inside a <script> element only "</script" (any case) ends it; "<\\/script" means the same
-// to JavaScript wherever it can appear (strings, regular expressions, comments).
-std::string scriptSafe(std::string s) {
-  std::string lower = s;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (std::size_t i = lower.rfind("</script"); i != std::string::npos;
-       i = i == 0 ? std::string::npos : lower.rfind("</script", i - 1))
-    s.replace(i, 2, "<\\/");
-  return s;
-}
-
-}  // namespace
-
 ReportAssets loadReportAssets() {
   std::vector<std::filesystem::path> dirs;
   if (const char* env = std::getenv("QUADNAV_SHARE_DIR"); env && *env) dirs.emplace_back(env);
@@ -68,12 +59,11 @@ ReportAssets loadReportAssets() {
   }
   std::string tried;
   for (const auto& d : dirs) {
-    ReportAssets a;
-    if (readWhole(d / "plotly.min.js", a.plotly_js) && readWhole(d / "report.js", a.report_js) &&
-        readWhole(d / "report.css", a.report_css)) {
-      a.directory = d.string();
-      return a;
-    }
+    if (std::filesystem::is_regular_file(d / "plotly.min.js", ec) &&
+        std::filesystem::is_regular_file(d / "report.js", ec) &&
+        std::filesystem::is_regular_file(d / "report.css", ec))
+      return {readFileText(d / "plotly.min.js"), readFileText(d / "report.js"),
+              readFileText(d / "report.css")};
     tried += (tried.empty() ? "" : ", ") + d.string();
   }
   throw std::runtime_error(
@@ -92,7 +82,7 @@ std::string htmlPage(const std::string& title, const nlohmann::json& data,
   s.reserve(assets.plotly_js.size() + json.size() + assets.report_js.size() + 4096);
   s += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   s += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
-  s += "<title>" + escapeHtml(title) + "</title>\n<style>\n" + assets.report_css + "\n</style>\n";
+  s += "<title>" + escapeMarkup(title) + "</title>\n<style>\n" + assets.report_css + "\n</style>\n";
   s += "</head>\n<body>\n<div id=\"report\"></div>\n";
   s += "<script>window.QUADNAV_DATA = " + json + ";</script>\n";
   s += "<script>\n" + scriptSafe(assets.plotly_js) + "\n</script>\n";

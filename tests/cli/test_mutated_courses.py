@@ -112,36 +112,41 @@ def run(args, timeout):
         return "hang", ""
 
 
+def judge(sub, path, rc, text, target):
+    """The problems of one run: a crash, a hang, an undocumented code, silence, or stray output."""
+    what = "%s %s" % (sub, os.path.basename(path))
+    if rc == "hang":
+        return ["%s: did not end within 120 s" % what]
+    if rc < 0:
+        return ["%s: killed by signal %d\n%s" % (what, -rc, text[-2000:])]
+    if rc not in (0, 1, 2):
+        return ["%s: exit %d\n%s" % (what, rc, text[-2000:])]
+    if rc != 0 and not text.strip():
+        return ["%s: exit %d without a message" % (what, rc)]
+    if rc == 2 and target and os.path.exists(target):
+        return ["%s: exit 2 but %s was written" % (what, target)]
+    return []
+
+
 def check_mutant(job):
     index, path, tmp = job
     out = os.path.join(tmp, "out%d" % index)
-    cmds = [["check", path], ["plan", path, "--out", out + ".csv"]]
-    # The optimising commands on every third accepted mutant each, and on a few rejected ones.
-    solve = ["solve", path, "--out", out + "-solve"]
-    fly = ["fly", path, "--no-report", "--perturb", "0.2", "--out", out + "-fly"]
     problems, codes = [], []
-    for c in cmds:
-        if c[0] == "plan":
-            accepted = codes[0][1] == 0
-            if (accepted and index % 3 == 0) or index % 50 == 1:
-                cmds.append(solve)
-            if (accepted and index % 3 == 1) or index % 50 == 2:
-                cmds.append(fly)
-        rc, text = run([quadnav] + c + ["--time-limit", "60"], timeout=120)
-        codes.append((c[0], rc))
-        what = "%s %s" % (c[0], os.path.basename(path))
-        if rc == "hang":
-            problems.append("%s: did not end within 120 s" % what)
-        elif rc < 0:
-            problems.append("%s: killed by signal %d\n%s" % (what, -rc, text[-2000:]))
-        elif rc not in (0, 1, 2):
-            problems.append("%s: exit %d\n%s" % (what, rc, text[-2000:]))
-        elif rc != 0 and not text.strip():
-            problems.append("%s: exit %d without a message" % (what, rc))
-        elif rc == 2:
-            target = c[c.index("--out") + 1] if "--out" in c else None
-            if target and os.path.exists(target):
-                problems.append("%s: exit 2 but %s was written" % (what, target))
+
+    def run_sub(sub, *args, target=None):
+        rc, text = run([quadnav, sub, path, *args, "--time-limit", "60"], timeout=120)
+        codes.append((sub, rc))
+        problems.extend(judge(sub, path, rc, text, target))
+        return rc
+
+    accepted = run_sub("check") == 0
+    run_sub("plan", "--out", out + ".csv", target=out + ".csv")
+    # The optimising commands on every third accepted mutant each, and on a few rejected ones.
+    if (accepted and index % 3 == 0) or index % 50 == 1:
+        run_sub("solve", "--out", out + "-solve", target=out + "-solve")
+    if (accepted and index % 3 == 1) or index % 50 == 2:
+        run_sub("fly", "--no-report", "--perturb", "0.2", "--out", out + "-fly",
+                target=out + "-fly")
     return problems, codes
 
 

@@ -47,7 +47,7 @@ TEST(CsvTable, NamesFileLineAndColumnInErrors) {
 }
 
 TEST(HtmlPage, NoDataOrAssetCanCloseTheScriptElement) {
-  ReportAssets a{"var p = '</SCRIPT>';", "var r = 1;", "body{}", "."};
+  ReportAssets a{"var p = '</SCRIPT>';", "var r = 1;", "body{}"};
   const std::string page =
       htmlPage("a <b> & c", json{{"name", "</script><script>alert(1)</script>"}}, a);
   // The three script elements of the page are the only places where "</script>" occurs.

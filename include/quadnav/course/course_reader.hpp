@@ -26,6 +26,9 @@ class CourseError : public std::runtime_error {
 struct CourseLimits {
   std::size_t max_bytes = 16u << 20;  ///< largest course text [bytes]
   std::size_t max_obstacles = 1000;   ///< most obstacles
+  /// How messages name each limit, so a caller can say where it is set (e.g. its option).
+  std::string max_bytes_name = "max_bytes";
+  std::string max_obstacles_name = "max_obstacles";
 };
 
 /// Parses and validates course text; `source` names it in messages. Throws CourseError (also

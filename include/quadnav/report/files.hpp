@@ -11,6 +11,9 @@ std::string formatNumber(double v);
 /// reader never sees a partial file. Throws std::runtime_error naming the path on failure.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
+/// The whole content of the file at `path`; throws std::runtime_error "<path>: cannot open".
+std::string readFileText(const std::string& path);
+
 /// Creates the directory (and parents) if missing; throws std::runtime_error on failure.
 void ensureDirectory(const std::string& path);
 
