@@ -49,11 +49,15 @@ add_library(quadnav_core
   src/planning/path.cpp
   src/planning/initial_guess.cpp
   src/ocp/obstacle_constraint.cpp
+  src/ocp/stage_ocp.cpp
   src/ocp/multiple_shooting_problem.cpp
   src/ocp/nmpc.cpp
   src/ocp/solution_check.cpp
   src/ocp/open_loop.cpp
   src/solvers/nlp.cpp
+  src/solvers/riccati_recursion.cpp
+  src/solvers/riccati_iterate.cpp
+  src/solvers/riccati_solver.cpp
   src/report/files.cpp
   src/report/csv.cpp
   src/report/log.cpp

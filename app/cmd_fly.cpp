@@ -89,7 +89,7 @@ int runFly(FlyArgs a) {
   opt.seed = a.seed;
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
-  IpoptSolver solver = makeSolver(a.control);
+  const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
   prepareOutputDirectory(a.out);
   // Looked up before flying, so a missing installation is said at once; the flight still runs.
   std::optional<ReportAssets> assets;
@@ -111,7 +111,7 @@ int runFly(FlyArgs a) {
   }
   const double plan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const FlightResult r = flyClosedLoop(c, truth, guess, opt, solver);
+  const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
   const double total_s = plan_s + r.compute_total_s;
 
   std::vector<double> step_times;

@@ -30,7 +30,7 @@ int runSolve(const SolveArgs& a) {
   applyLogLevel(a.control);
   const Course c = loadLimitedCourse(a.course);
   const NmpcOptions nopt = nmpcOptions(a.control);
-  IpoptSolver solver = makeSolver(a.control);
+  const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
   if (!a.out.empty()) prepareOutputDirectory(a.out);
   PlanResult plan;
   Trajectory guess;
@@ -40,7 +40,7 @@ int runSolve(const SolveArgs& a) {
     return kExitMissionFailed;
   }
   const int N = c.timing.totalSteps();
-  const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, solver, nopt.cold_max_iterations);
+  const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, *solver, nopt.cold_max_iterations);
   const SolveResult& r = ol.result;
   const Trajectory& sol = ol.trajectory;
   const SolutionCheck chk = checkSolution(c, sol, c.vehicle.params, 0.0);
@@ -72,7 +72,8 @@ int runSolve(const SolveArgs& a) {
                      {"solve_time_s", r.solve_time_s},
                      {"objective", r.objective},
                      {"max_constraint_violation", r.max_constraint_violation},
-                     {"solver", "ipopt"},
+                     {"solver", a.control.solver},
+                     {"hessian", a.control.hessian},
                      {"solver_status", r.solver_status},
                      {"course", c.name},
                      {"horizon", N},

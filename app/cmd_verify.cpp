@@ -102,12 +102,12 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   opt.nmpc = nmpcOptions(a.control);
   opt.noise = parseNoise(a.noise);
   opt.seed = flight_seed;
-  IpoptSolver solver = makeSolver(a.control);
+  const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
   const Params truth = flightParams(c, a.perturb, false, flight_seed);
   double sq = 0.0;  // RMS relative deviation of the 9 parameters from nominal
   for (int i = 0; i < kNtheta; ++i) sq += std::pow(truth[i] / c.vehicle.params[i] - 1.0, 2);
   line["perturbation_size"] = std::sqrt(sq / kNtheta);
-  const FlightResult r = flyClosedLoop(c, truth, guess, opt, solver);
+  const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
   std::vector<double> st;
   for (const auto& s : r.steps) st.push_back(s.step_time_s);
   line["step_times_s"] = st;

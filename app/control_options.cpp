@@ -11,6 +11,17 @@
 namespace quadnav::app {
 
 void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
+  cmd->add_option("--solver", a.solver,
+                  "riccati (structure-exploiting interior point, the default) or ipopt")
+      ->check(CLI::IsMember({"riccati", "ipopt"}))
+      ->capture_default_str();
+  cmd->add_option("--hessian", a.hessian,
+                  "Hessian of the riccati solver: exact or gauss-newton (no curvature of the "
+                  "dynamics and the obstacles)")
+      ->check(CLI::IsMember({"exact", "gauss-newton"}))
+      ->capture_default_str();
+  cmd->add_option("--riccati", a.riccati,
+                  "Riccati solver option key=value (repeatable), e.g. tol=1e-8 (docs/ocp.md)");
   cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
   cmd->add_option("--effort-weight", a.effort_weight,
                   "Weight of the control effort in the cost [1/N^2] (0 allowed)")
@@ -75,9 +86,22 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
   return s;
 }
 
-IpoptSolver makeSolver(const ControlArgs& a) {
+std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
+  if (a.solver == "ipopt" && !a.riccati.empty())
+    throw UsageError("--riccati applies to --solver riccati, not ipopt");
+  if (a.solver == "riccati" && !a.ipopt.empty())
+    throw UsageError("--ipopt applies to --solver ipopt (the default solver is riccati)");
+  if (a.solver == "ipopt" && a.hessian != "exact")
+    throw UsageError("--hessian " + a.hessian +
+                     " applies to --solver riccati (IPOPT: --ipopt "
+                     "hessian_approximation=limited-memory)");
   try {
-    return IpoptSolver(ipoptSettings(a));
+    if (a.solver == "ipopt") return std::make_unique<IpoptSolver>(ipoptSettings(a));
+    RiccatiOptions o;
+    o.hessian = a.hessian == "gauss-newton" ? HessianApproximation::kGaussNewton
+                                            : HessianApproximation::kExact;
+    for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
+    return std::make_unique<RiccatiSolver>(o);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }

@@ -9,11 +9,15 @@
 #include "quadnav/planning/path.hpp"
 #include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
 
 namespace quadnav::app {
 
 struct ControlArgs {
-  std::vector<std::string> ipopt;  ///< key=value overrides
+  std::string solver = "riccati";    ///< riccati (the default) or ipopt
+  std::string hessian = "exact";     ///< exact or gauss-newton (riccati)
+  std::vector<std::string> ipopt;    ///< key=value overrides
+  std::vector<std::string> riccati;  ///< key=value overrides
   double effort_weight = OcpOptions{}.effort_weight;
   double rate_weight = OcpOptions{}.rate_weight;
   double sharpness = OcpOptions{}.obstacle_sharpness;
@@ -35,8 +39,9 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc);
 /// Applies --log-level; throws UsageError on a bad value.
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
-/// The IPOPT backend with the defaults and the --ipopt overrides; a bad option is a UsageError.
-IpoptSolver makeSolver(const ControlArgs& a);
+/// The solver named by --solver with its defaults and overrides (--ipopt, --riccati,
+/// --hessian); a bad option is a UsageError.
+std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
 /// Creates an output directory; failure is a UsageError naming it.
 void prepareOutputDirectory(const std::string& dir);
 NmpcOptions nmpcOptions(const ControlArgs& a);

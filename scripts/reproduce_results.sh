@@ -28,5 +28,5 @@ done
 echo "== 4. Table III: compute per course (closed loop, default course, seeds 1-5) and exact vs limited-memory Hessian (open loop)"
 bench/bench_closed_loop.sh "$Q" 1 2 3 4 5
 for h in exact limited-memory; do
-  printf "%s: " "$h"; "$Q" solve courses/default.json --ipopt hessian_approximation=$h | head -1
+  printf "%s: " "$h"; "$Q" solve courses/default.json --solver ipopt --ipopt hessian_approximation=$h | head -1
 done

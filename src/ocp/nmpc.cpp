@@ -5,7 +5,7 @@
 
 namespace quadnav {
 
-Nmpc::Nmpc(const Course& course, const NmpcOptions& options, NlpSolver& solver)
+Nmpc::Nmpc(const Course& course, const NmpcOptions& options, OcpSolver& solver)
     : course_(course), opt_(options), solver_(solver), problem_(course, options.ocp) {}
 
 int Nmpc::horizonAt(int j) const {
@@ -30,7 +30,7 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   }
   if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
   step.warm = req.warm_start && start.hasDuals();
-  step.result = solver_.solve(problem_, start, req);
+  step.result = solver_.solveOcp(problem_, start, req);
   step.plan = problem_.unpack(step.result.solution.z);
   // Keep the returned point (the last iterate when capped) to warm start the next step, unless
   // it is unusable; then the next step shifts the last usable one again.

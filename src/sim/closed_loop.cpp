@@ -8,7 +8,7 @@
 namespace quadnav {
 
 FlightResult flyClosedLoop(const Course& course, const Params& true_params, const Trajectory& guess,
-                           const ClosedLoopOptions& opt, NlpSolver& solver) {
+                           const ClosedLoopOptions& opt, OcpSolver& solver) {
   using Clock = std::chrono::steady_clock;
   FlightResult out;
   out.true_params = true_params;

@@ -52,8 +52,8 @@ for k, t in [("status", str), ("success", bool), ("iterations", int), ("solve_ti
     assert isinstance(s[k], t), (k, s.get(k))
 assert s["success"] is True
 PY
-expect 2 "no_such_option" -- "$Q" solve "$C/default.json" --ipopt no_such_option=1 --out "$tmp/bad"
-expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --ipopt tol --out "$tmp/bad"
+expect 2 "no_such_option" -- "$Q" solve "$C/default.json" --solver ipopt --ipopt no_such_option=1 --out "$tmp/bad"
+expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --solver ipopt --ipopt tol --out "$tmp/bad"
 [ -e "$tmp/bad" ] && { echo "FAIL: output written for bad options"; fail=1; }
 expect 1 "did not converge" -- "$Q" solve "$C/default.json" --max-iter 2
 expect 1 "no collision-free path" -- "$Q" solve "$tmp/blocked.json"

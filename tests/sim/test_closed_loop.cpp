@@ -22,14 +22,14 @@ Params perturbed(const Course& c, std::uint64_t seed) {
 }
 
 // Wraps the IPOPT backend and fails on chosen steps (failure injection).
-class FailingSolver : public NlpSolver {
+class FailingSolver : public OcpSolver {
  public:
   explicit FailingSolver(std::vector<int> fail_at, SolveStatus how = SolveStatus::kFailure,
                          bool nan = false)
       : fail_at_(std::move(fail_at)), how_(how), nan_(nan) {}
   std::string name() const override { return "failing-ipopt"; }
-  SolveResult solve(const SparseNlp& nlp, const PrimalDual& start,
-                    const SolveRequest& req) override {
+  SolveResult solveOcp(const MultipleShootingProblem& nlp, const PrimalDual& start,
+                       const SolveRequest& req) override {
     const int call = calls_++;
     if (std::find(fail_at_.begin(), fail_at_.end(), call) == fail_at_.end())
       return inner_.solve(nlp, start, req);

@@ -1,12 +1,12 @@
 #pragma once
-// The optimal control problem of one NMPC step, by multiple shooting, as a SparseNlp.
+// The optimal control problem of one NMPC step, by multiple shooting: the stage-wise problem
+// (StageOcp) and its flat view as a SparseNlp for general NLP solvers (IPOPT).
 #include <Eigen/Core>
 #include <vector>
 
 #include "quadnav/course/course.hpp"
 #include "quadnav/model/trajectory.hpp"
-#include "quadnav/ocp/obstacle_constraint.hpp"
-#include "quadnav/ocp/ocp_options.hpp"
+#include "quadnav/ocp/stage_ocp.hpp"
 #include "quadnav/solvers/nlp.hpp"
 
 namespace quadnav {
@@ -20,6 +20,10 @@ namespace quadnav {
 ///      thrust_min ≤ u_k ≤ thrust_max,  |φ_k|, |θ_k| ≤ tilt_max         (variable bounds)
 ///      |p_k − target|∞ ≤ ε·scale for every node with t_k ≥ T_t − m·T_s (variable bounds)
 ///
+/// The terms are StageOcp's; this class adds the conventions of a flat NLP: x_0 fixed by equal
+/// bounds, 1e20 for "no bound", the slacks fixed at 0 when the thrust limit cannot bind, and the
+/// rows on p_{k+1} (stage k+1's position rows) stored in block k.
+///
 /// Decision vector (one argument order, stage-wise):
 ///   z = [ x_0 u_0 s_0 | x_1 u_1 s_1 | … | x_{N−1} u_{N−1} s_{N−1} | x_N ],  17N + 12 entries;
 ///   stage k starts at 17k. Constraints are stage-wise too: stage k's 16 + M rows start at
@@ -28,7 +32,7 @@ namespace quadnav {
 /// analytic obstacle derivatives) with a pattern fixed by this structure.
 class MultipleShootingProblem : public SparseNlp {
  public:
-  static constexpr int kStage = kNx + kNu + 1;  ///< variables per stage
+  static constexpr int kStage = kNw;  ///< variables per stage
 
   /// Problem data from a course (geometry inflated by ρ + radius + margin, limits, target).
   MultipleShootingProblem(const Course& course, const OcpOptions& options);
@@ -37,19 +41,22 @@ class MultipleShootingProblem : public SparseNlp {
   /// the fixed initial state and the model parameters θ.
   void configure(int N, double t0, const State& x0, const Params& theta);
 
-  int horizon() const { return N_; }
-  double t0() const { return t0_; }
-  double sampleTime() const { return dt_; }
-  const Params& params() const { return theta_; }
-  const OcpOptions& options() const { return opt_; }
-  const std::vector<ObstacleConstraint>& obstacleConstraints() const { return obstacles_; }
+  /// The stage-wise description of the same problem.
+  const StageOcp& stages() const { return stages_; }
+  int horizon() const { return stages_.horizon(); }
+  double t0() const { return stages_.t0(); }
+  double sampleTime() const { return stages_.sampleTime(); }
+  const Params& params() const { return stages_.params(); }
+  const OcpOptions& options() const { return stages_.options(); }
+  const std::vector<ObstacleConstraint>& obstacleConstraints() const {
+    return stages_.obstacleConstraints();
+  }
   /// Whether node k lies in the terminal window.
-  bool inTerminalWindow(int k) const;
-  /// Whether the soft total-thrust limit can bind (total_thrust_max < 4·thrust_max); when it
-  /// cannot, its rows are unbounded and the slacks fixed at 0.
-  bool thrustLimitActive() const { return limits_.total_thrust_max < 4.0 * limits_.thrust_max; }
+  bool inTerminalWindow(int k) const { return stages_.inTerminalWindow(k); }
+  /// Whether the soft total-thrust limit can bind (see StageOcp).
+  bool thrustLimitActive() const { return stages_.thrustLimitActive(); }
   /// Hover thrust per rotor of θ.
-  double hover() const { return u_hover_; }
+  double hover() const { return stages_.hover(); }
 
   /// The decision vector of a trajectory (N + 1 states, N inputs); slacks set to the
   /// thrust excess, x_0 replaced by the fixed initial state.
@@ -73,25 +80,12 @@ class MultipleShootingProblem : public SparseNlp {
                      double* values) const override;
 
  private:
-  int rowsPerStage() const { return kNx + 1 + 3 + static_cast<int>(obstacles_.size()); }
+  int rowsPerStage() const { return kNx + stages_.rowCapacity(); }
   int jacobianPerStage() const;
   int hessianPerStage() const;
 
-  OcpOptions opt_;
-  double dt_;
-  double t_window_;  // nodes at or after this time are in the terminal window
-  Eigen::Vector3d target_;
-  double window_half_;
-  Eigen::Matrix3d box_R_;
-  Eigen::Vector3d box_c_, box_half_;
-  std::vector<ObstacleConstraint> obstacles_;
-  VehicleLimits limits_;
-
-  int N_ = 0;
-  double t0_ = 0.0;
-  State x0_ = State::Zero();
-  Params theta_;
-  double u_hover_ = 0.0;
+  StageOcp stages_;
+  double total_thrust_max_;
 };
 
 }  // namespace quadnav

@@ -5,7 +5,7 @@
 
 #include "quadnav/course/course.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
-#include "quadnav/solvers/nlp.hpp"
+#include "quadnav/ocp/ocp_solver.hpp"
 
 namespace quadnav {
 
@@ -34,7 +34,7 @@ struct NmpcStep {
 
 class Nmpc {
  public:
-  Nmpc(const Course& course, const NmpcOptions& options, NlpSolver& solver);
+  Nmpc(const Course& course, const NmpcOptions& options, OcpSolver& solver);
 
   /// Intervals of the solve made at control step j.
   int horizonAt(int j) const;
@@ -50,7 +50,7 @@ class Nmpc {
  private:
   const Course& course_;
   NmpcOptions opt_;
-  NlpSolver& solver_;
+  OcpSolver& solver_;
   MultipleShootingProblem problem_;
   PrimalDual previous_;
   int previous_N_ = 0;

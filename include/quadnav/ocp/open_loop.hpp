@@ -2,6 +2,7 @@
 // One open-loop optimisation of a course from its start state over the whole horizon.
 #include "quadnav/course/course.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
+#include "quadnav/ocp/ocp_solver.hpp"
 
 namespace quadnav {
 
@@ -14,6 +15,6 @@ struct OpenLoopSolution {
 /// Solves the course's problem (N = totalSteps(), from the start state, with the course's vehicle
 /// parameters) cold from `guess`, with at most `max_iterations` iterations.
 OpenLoopSolution solveOpenLoop(const Course& course, const OcpOptions& options,
-                               const Trajectory& guess, NlpSolver& solver, int max_iterations);
+                               const Trajectory& guess, OcpSolver& solver, int max_iterations);
 
 }  // namespace quadnav

@@ -58,6 +58,6 @@ struct FlightResult {
 /// controller and the EKF from the course's vehicle parameters; `guess` seeds the first solve.
 /// Never stops early: a failed solve falls back and is counted.
 FlightResult flyClosedLoop(const Course& course, const Params& true_params, const Trajectory& guess,
-                           const ClosedLoopOptions& options, NlpSolver& solver);
+                           const ClosedLoopOptions& options, OcpSolver& solver);
 
 }  // namespace quadnav

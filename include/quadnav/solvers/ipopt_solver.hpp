@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "quadnav/ocp/ocp_solver.hpp"
 #include "quadnav/solvers/nlp.hpp"
 
 namespace quadnav {
@@ -29,7 +30,8 @@ IpoptSettings defaultIpoptSettings();
 /// Parses "key=value" (as given to --ipopt); throws std::invalid_argument naming the text.
 std::pair<std::string, std::string> parseIpoptOption(const std::string& text);
 
-class IpoptSolver : public NlpSolver {
+/// IPOPT on any SparseNlp, and on the flat view of the NMPC problem as an OcpSolver.
+class IpoptSolver : public NlpSolver, public OcpSolver {
  public:
   /// Validates every option against IPOPT's registry; throws std::invalid_argument naming the
   /// first bad key or value.
@@ -38,6 +40,10 @@ class IpoptSolver : public NlpSolver {
   std::string name() const override { return "ipopt"; }
   SolveResult solve(const SparseNlp& nlp, const PrimalDual& start,
                     const SolveRequest& request) override;
+  SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                       const SolveRequest& request) override {
+    return solve(problem, start, request);
+  }
   const IpoptSettings& settings() const { return settings_; }
 
  private:

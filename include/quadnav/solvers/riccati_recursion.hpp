@@ -1,0 +1,38 @@
+#pragma once
+// The Newton step of a stage-wise KKT system by a Riccati recursion (Rao, Wright & Rawlings
+// 1998; the generalised form of fatrop and HPIPM): O(N·(n_x + n_v)³), fixed-size blocks.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <vector>
+
+#include "quadnav/ocp/stage_ocp.hpp"
+
+namespace quadnav {
+
+/// One stage of the equality-constrained QP
+///   min Σ_k ½ Δw_kᵀ H_k Δw_k + g_kᵀ Δw_k   (stage N: its state block only)
+///   s.t. Δx_0 = dx0,  Δx_{k+1} = A_k Δx_k + B_k Δv_k + b_k,   [A_k B_k] = J_k,
+/// with its solution and the recursion's workspace. w = (x, v): x first, then the controls.
+struct RiccatiStage {
+  // Input.
+  StageMatrix H;       ///< condensed Hessian (symmetric; only its lower triangle is read)
+  StageVector g;       ///< condensed gradient
+  DynamicsJacobian J;  ///< [A_k B_k] (k < N)
+  State b;             ///< defect F(w_k) − x_{k+1} (k < N)
+  // Output.
+  StageVector dw;  ///< the step (stage N: its state part)
+  State lambda;    ///< multiplier of the dynamics into stage k (of Δx_0 = dx0 for k = 0)
+  // Workspace.
+  Eigen::Matrix<double, kNx, kNx> P;  ///< cost-to-go Hessian
+  State p;                            ///< cost-to-go gradient
+  Eigen::Matrix<double, kNv, kNx> K;  ///< feedback gain
+  Eigen::Matrix<double, kNv, 1> d;    ///< feed-forward
+  Eigen::LLT<Eigen::Matrix<double, kNv, kNv>> llt;
+};
+
+/// Solves the QP of stages st[0..N] with `delta`·I added to every H_k. Returns the first stage
+/// k whose reduced Hessian R̄_k = R_k + B_kᵀ P_{k+1} B_k + δI is not positive definite (then the
+/// KKT matrix does not have the inertia an interior point needs: raise δ), or −1 on success.
+int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta);
+
+}  // namespace quadnav

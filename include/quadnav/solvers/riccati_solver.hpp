@@ -1,0 +1,64 @@
+#pragma once
+// A primal–dual interior-point method for the stage-wise problem (StageOcp) whose Newton steps are
+// solved by a Riccati recursion over the stages, with per-stage inertia detection (IPOPT's
+// algorithm — filter line search, monotone barrier, inertia correction — on fatrop's structure).
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "quadnav/ocp/ocp_solver.hpp"
+
+namespace quadnav {
+
+enum class HessianApproximation {
+  kExact,        ///< ∇²f + λᵀ∇²F + Σ y ∇²c (exact second derivatives)
+  kGaussNewton,  ///< ∇²f only (the cost is a sum of squares plus linear terms): no curvature of
+                 ///< the dynamics or the obstacle rows
+};
+
+/// Options of the Riccati interior point; the names and defaults follow IPOPT's where they mean
+/// the same (docs/ocp.md lists them).
+struct RiccatiOptions {
+  double tol = 1e-3;              ///< overall scaled optimality error (IPOPT's tol)
+  double constr_viol_tol = 1e-3;  ///< max |defect| and |c − s| at termination
+  double dual_inf_tol = 1e-3;     ///< max |∇L| at termination
+  double compl_inf_tol = 1e-3;    ///< max complementarity at termination
+  double acceptable_tol = 1e-2;   ///< "acceptable" when met acceptable_iter times in a row
+  int acceptable_iter = 5;        ///< 0 disables the acceptable exit
+  double mu_init = 0.1;           ///< barrier parameter of a cold start
+  double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
+  double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
+  double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  HessianApproximation hessian = HessianApproximation::kExact;
+};
+
+/// Parses "key=value" (as given to --riccati) into `options`; throws std::invalid_argument
+/// naming the key or the value.
+void setRiccatiOption(RiccatiOptions& options, const std::string& text);
+
+/// Iteration counts and times of the last solve, beyond SolveResult.
+struct RiccatiStatistics {
+  int inertia_corrections = 0;  ///< Riccati sweeps redone with a larger regularisation
+  int line_search_trials = 0;
+  double final_mu = 0.0;
+};
+
+class RiccatiSolver : public OcpSolver {
+ public:
+  explicit RiccatiSolver(RiccatiOptions options = {});
+  ~RiccatiSolver() override;
+  std::string name() const override { return "riccati"; }
+  /// Workspaces are allocated on the first solve of a horizon at least this long and reused.
+  SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                       const SolveRequest& request) override;
+  const RiccatiOptions& options() const { return options_; }
+  const RiccatiStatistics& statistics() const { return stats_; }
+
+ private:
+  struct Workspace;
+  RiccatiOptions options_;
+  RiccatiStatistics stats_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+}  // namespace quadnav

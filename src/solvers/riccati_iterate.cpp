@@ -1,0 +1,433 @@
+#include "riccati_iterate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace quadnav::riccati {
+
+namespace {
+constexpr double kBig = 1e19;  // a flat-layout bound this large is none
+bool bounded(double b) { return std::isfinite(b) && std::abs(b) < kBig; }
+// IPOPT's push of a starting value inside [lo, hi] (bound_push = bound_frac = push).
+double pushInside(double v, double lo, double hi, bool hl, bool hh, double push) {
+  const double pl = hh && hl ? std::min(push * std::max(1.0, std::abs(lo)), push * (hi - lo))
+                             : push * std::max(1.0, std::abs(lo));
+  const double pu = hh && hl ? std::min(push * std::max(1.0, std::abs(hi)), push * (hi - lo))
+                             : push * std::max(1.0, std::abs(hi));
+  if (hl) v = std::max(v, lo + pl);
+  if (hh) v = std::min(v, hi - pu);
+  return v;
+}
+constexpr double kKappaSigma = 1e10;
+double safeguard(double z, double dist, double mu) {
+  return std::max(std::min(z, kKappaSigma * mu / dist), mu / (kKappaSigma * dist));
+}
+}  // namespace
+
+void Iterate::reserve(int N, int rows) {
+  if (rows != rows_) st_.clear();
+  rows_ = rows;
+  if (static_cast<int>(st_.size()) < N + 1) {
+    const std::size_t old = st_.size();
+    st_.resize(N + 1);
+    for (std::size_t k = old; k < st_.size(); ++k) {
+      Stage& s = st_[k];
+      for (Eigen::VectorXd* v : {&s.c, &s.rl, &s.ru, &s.s, &s.y, &s.vl, &s.vu, &s.ds, &s.dy, &s.dvl,
+                                 &s.dvu, &s.s_t, &s.c_t})
+        v->setZero(rows);
+      s.row_lo.assign(rows, 0);
+      s.row_hi.assign(rows, 0);
+      s.C.setZero(rows, kNw);
+    }
+  }
+  N_ = N;
+}
+
+void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push,
+                         double mu) {
+  const int N = N_;
+  const int M = static_cast<int>(ocp.obstacleConstraints().size());
+  const int flat_rows = kNx + 1 + StageOcp::kBoxRows + M;  // per block of the flat layout
+  const bool duals = warm && start.hasDuals();
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    const int n = k < N ? kNw : kNx;
+    s.w.setZero();
+    s.w.head(n) = start.z.segment(kNw * k, n);
+    if (k == 0) s.w.head<kNx>() = ocp.initialState();
+    ocp.bounds(k, s.lo, s.hi);
+    for (int i = 0; i < kNw; ++i) {
+      s.free[i] = i < n && !(k == 0 && i < kNx);
+      s.has_lo[i] = s.free[i] && bounded(s.lo[i]);
+      s.has_hi[i] = s.free[i] && bounded(s.hi[i]);
+      s.fixed[i] = s.has_lo[i] && s.has_hi[i] && s.lo[i] == s.hi[i];
+      if (s.fixed[i]) {
+        s.w[i] = s.lo[i];
+        s.has_lo[i] = s.has_hi[i] = s.free[i] = false;
+      } else {
+        s.w[i] = pushInside(s.w[i], s.lo[i], s.hi[i], s.has_lo[i], s.has_hi[i], push);
+      }
+    }
+    s.m = ocp.rows(k);
+    ocp.rowBounds(k, s.rl.data(), s.ru.data());
+    ocp.rowValues(k, s.w, s.c.data());
+    for (int i = 0; i < s.m; ++i) {
+      s.row_lo[i] = bounded(s.rl[i]);
+      s.row_hi[i] = bounded(s.ru[i]);
+      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+    }
+    // Multipliers: the start's (flat layout, IPOPT's signs) or centred on μ.
+    s.lambda.setZero();
+    s.y.head(s.m).setZero();
+    if (duals) {
+      if (k >= 1) s.lambda = -start.lambda.segment<kNx>(flat_rows * (k - 1));
+      if (k < N) s.y[0] = start.lambda[flat_rows * k + kNx];
+      if (k >= 1) {
+        const int off = ocp.positionRowOffset(k);
+        for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
+          s.y[off + j] = start.lambda[flat_rows * (k - 1) + kNx + 1 + j];
+      }
+    }
+    for (int i = 0; i < kNw; ++i) {
+      const double dl = s.w[i] - s.lo[i], du = s.hi[i] - s.w[i];
+      s.zl[i] = !s.has_lo[i] ? 0.0 : duals ? std::max(start.z_lower[kNw * k + i], push) : mu / dl;
+      s.zu[i] = !s.has_hi[i] ? 0.0 : duals ? std::max(start.z_upper[kNw * k + i], push) : mu / du;
+    }
+    for (int i = 0; i < s.m; ++i) {
+      s.vl[i] = !s.row_lo[i] ? 0.0 : duals ? std::max(-s.y[i], push) : mu / (s.s[i] - s.rl[i]);
+      s.vu[i] = !s.row_hi[i] ? 0.0 : duals ? std::max(s.y[i], push) : mu / (s.ru[i] - s.s[i]);
+    }
+  }
+}
+
+bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
+  const int N = N_;
+  bool finite = true;
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    ocp.costDerivatives(k, s.w, s.grad, s.hdiag);
+    s.Hl.setZero();
+    s.Hl.diagonal() = s.hdiag;
+    if (k < N) {
+      s.F = ocp.dynamicsJacobian(s.w, s.J);
+      if (hessian == HessianApproximation::kExact)
+        ocp.addDynamicsHessian(s.w, st_[k + 1].lambda, s.Hl);
+      finite = finite && s.F.allFinite() && s.J.allFinite();
+    }
+    if (s.m > 0) {
+      ocp.rowJacobian(k, s.w, s.c.data(), s.C);
+      if (hessian == HessianApproximation::kExact)
+        s.Hl.topLeftCorner<3, 3>() += ocp.rowHessian(k, s.w, s.y.data());
+      finite = finite && s.c.head(s.m).allFinite() && s.C.topRows(s.m).allFinite();
+    }
+    finite = finite && s.grad.allFinite() && s.Hl.allFinite();
+  }
+  return finite;
+}
+
+Errors Iterate::errors(double mu) const {
+  const int N = N_;
+  Errors e;
+  double mult_sum = 0.0, bound_sum = 0.0;
+  int mult_n = 0, bound_n = 0;
+  auto pair = [&](double z, double d) {
+    e.compl0 = std::max(e.compl0, z * d);
+    e.complMu = std::max(e.complMu, std::abs(z * d - mu));
+    bound_sum += z;
+    ++bound_n;
+  };
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    StageVector r = s.grad - s.zl + s.zu;
+    r.head<kNx>() -= s.lambda;
+    if (k < N) {
+      r.noalias() += s.J.transpose() * st_[k + 1].lambda;
+      e.primal = std::max(e.primal, (s.F - st_[k + 1].w.head<kNx>()).cwiseAbs().maxCoeff());
+    }
+    if (s.m > 0) r.noalias() += s.C.topRows(s.m).transpose() * s.y.head(s.m);
+    for (int i = 0; i < kNw; ++i) {
+      if (s.free[i]) e.dual = std::max(e.dual, std::abs(r[i]));
+      if (s.has_lo[i]) pair(s.zl[i], s.w[i] - s.lo[i]);
+      if (s.has_hi[i]) pair(s.zu[i], s.hi[i] - s.w[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      e.primal = std::max(e.primal, std::abs(s.c[i] - s.s[i]));
+      e.dual = std::max(e.dual, std::abs(-s.y[i] - s.vl[i] + s.vu[i]));
+      if (s.row_lo[i]) pair(s.vl[i], s.s[i] - s.rl[i]);
+      if (s.row_hi[i]) pair(s.vu[i], s.ru[i] - s.s[i]);
+      mult_sum += std::abs(s.y[i]);
+      ++mult_n;
+    }
+    mult_sum += s.lambda.lpNorm<1>();
+    mult_n += kNx;
+  }
+  // IPOPT's scaling of the overall error (s_max = 100).
+  constexpr double s_max = 100.0;
+  const double sd = std::max(s_max, (mult_sum + bound_sum) / std::max(1, mult_n + bound_n)) / s_max;
+  const double sc = std::max(s_max, bound_sum / std::max(1, bound_n)) / s_max;
+  e.scaled0 = std::max({e.dual / sd, e.primal, e.compl0 / sc});
+  e.scaledMu = std::max({e.dual / sd, e.primal, e.complMu / sc});
+  return e;
+}
+
+void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
+  const int N = N_;
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    RiccatiStage& q = kkt[k];
+    q.H = s.Hl;
+    q.g = s.grad;
+    for (int i = 0; i < kNw; ++i) {
+      if (s.has_lo[i]) {
+        const double d = s.w[i] - s.lo[i];
+        q.H(i, i) += s.zl[i] / d;
+        q.g[i] -= mu / d;
+      }
+      if (s.has_hi[i]) {
+        const double d = s.hi[i] - s.w[i];
+        q.H(i, i) += s.zu[i] / d;
+        q.g[i] += mu / d;
+      }
+    }
+    for (int i = 0; i < s.m; ++i) {
+      double sigma = 0.0, rhs = 0.0;
+      if (s.row_lo[i]) {
+        const double d = s.s[i] - s.rl[i];
+        sigma += s.vl[i] / d;
+        rhs -= mu / d;
+      }
+      if (s.row_hi[i]) {
+        const double d = s.ru[i] - s.s[i];
+        sigma += s.vu[i] / d;
+        rhs += mu / d;
+      }
+      rhs += sigma * (s.c[i] - s.s[i]);
+      if (sigma == 0.0 && rhs == 0.0) continue;
+      const auto Ci = s.C.row(i);
+      q.H.noalias() += sigma * Ci.transpose() * Ci;
+      q.g.noalias() += rhs * Ci.transpose();
+    }
+    // Variables that are not the solver's (x_0, stage N's controls, fixed ones) do not move.
+    for (int i = 0; i < kNw; ++i)
+      if (!s.free[i] && !(k == 0 && i < kNx)) {
+        q.H.row(i).setZero();
+        q.H.col(i).setZero();
+        q.H(i, i) = 1.0;
+        q.g[i] = 0.0;
+      }
+    if (k < N) {
+      q.J = s.J;
+      q.b = s.F - st_[k + 1].w.head<kNx>();
+    }
+  }
+}
+
+void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
+  const int N = N_;
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    const StageVector& dw = kkt[k].dw;
+    s.dlambda = kkt[k].lambda - s.lambda;
+    for (int i = 0; i < kNw; ++i) {
+      s.dzl[i] = s.has_lo[i]
+                     ? mu / (s.w[i] - s.lo[i]) - s.zl[i] - s.zl[i] / (s.w[i] - s.lo[i]) * dw[i]
+                     : 0.0;
+      s.dzu[i] = s.has_hi[i]
+                     ? mu / (s.hi[i] - s.w[i]) - s.zu[i] + s.zu[i] / (s.hi[i] - s.w[i]) * dw[i]
+                     : 0.0;
+    }
+    for (int i = 0; i < s.m; ++i) {
+      const double ds = s.C.row(i).dot(dw) + s.c[i] - s.s[i];
+      s.ds[i] = ds;
+      double ynew = 0.0;
+      s.dvl[i] = s.dvu[i] = 0.0;
+      if (s.row_lo[i]) {
+        const double d = s.s[i] - s.rl[i];
+        s.dvl[i] = mu / d - s.vl[i] - s.vl[i] / d * ds;
+        ynew -= s.vl[i] + s.dvl[i];
+      }
+      if (s.row_hi[i]) {
+        const double d = s.ru[i] - s.s[i];
+        s.dvu[i] = mu / d - s.vu[i] + s.vu[i] / d * ds;
+        ynew += s.vu[i] + s.dvu[i];
+      }
+      // ∇_s L = 0 of the linearisation: y⁺ = v_u⁺ − v_l⁺.
+      s.dy[i] = ynew - s.y[i];
+    }
+  }
+}
+
+double Iterate::maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) const {
+  double a = 1.0;
+  auto limit = [&](double dist, double step) {
+    if (step < 0.0) a = std::min(a, -tau * dist / step);
+  };
+  for (int k = 0; k <= N_; ++k) {
+    const Stage& s = st_[k];
+    const StageVector& dw = kkt[k].dw;
+    for (int i = 0; i < kNw; ++i) {
+      if (s.has_lo[i]) limit(s.w[i] - s.lo[i], dw[i]);
+      if (s.has_hi[i]) limit(s.hi[i] - s.w[i], -dw[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (s.row_lo[i]) limit(s.s[i] - s.rl[i], s.ds[i]);
+      if (s.row_hi[i]) limit(s.ru[i] - s.s[i], -s.ds[i]);
+    }
+  }
+  return a;
+}
+
+double Iterate::maxDualStep(double tau) const {
+  double a = 1.0;
+  auto limit = [&](double z, double dz) {
+    if (dz < 0.0) a = std::min(a, -tau * z / dz);
+  };
+  for (int k = 0; k <= N_; ++k) {
+    const Stage& s = st_[k];
+    for (int i = 0; i < kNw; ++i) {
+      if (s.has_lo[i]) limit(s.zl[i], s.dzl[i]);
+      if (s.has_hi[i]) limit(s.zu[i], s.dzu[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (s.row_lo[i]) limit(s.vl[i], s.dvl[i]);
+      if (s.row_hi[i]) limit(s.vu[i], s.dvu[i]);
+    }
+  }
+  return a;
+}
+
+namespace {
+// −μ Σ log of the distances of w and s to their bounds.
+double barrierTerm(const Stage& s, const StageVector& w, const Eigen::VectorXd& sl, double mu) {
+  double b = 0.0;
+  for (int i = 0; i < kNw; ++i) {
+    if (s.has_lo[i]) b -= mu * std::log(w[i] - s.lo[i]);
+    if (s.has_hi[i]) b -= mu * std::log(s.hi[i] - w[i]);
+  }
+  for (int i = 0; i < s.m; ++i) {
+    if (s.row_lo[i]) b -= mu * std::log(sl[i] - s.rl[i]);
+    if (s.row_hi[i]) b -= mu * std::log(s.ru[i] - sl[i]);
+  }
+  return b;
+}
+}  // namespace
+
+bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
+                    const std::vector<RiccatiStage>& kkt, double& theta, double& phi) {
+  const int N = N_;
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    s.w_t = s.w + alpha * kkt[k].dw;
+    for (int i = 0; i < kNw; ++i)
+      if (s.fixed[i]) s.w_t[i] = s.w[i];
+    s.s_t.head(s.m) = s.s.head(s.m) + alpha * s.ds.head(s.m);
+  }
+  theta = 0.0;
+  phi = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    phi += ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
+    if (k < N) theta += (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
+    if (s.m > 0) {
+      ocp.rowValues(k, s.w_t, s.c_t.data());
+      theta += (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
+    }
+  }
+  return std::isfinite(theta) && std::isfinite(phi);
+}
+
+void Iterate::measures(double mu, double& theta, double& phi) const {
+  const int N = N_;
+  theta = 0.0;
+  phi = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    phi += barrierTerm(s, s.w, s.s, mu);
+    if (k < N) theta += (s.F - st_[k + 1].w.head<kNx>()).lpNorm<1>();
+    if (s.m > 0) theta += (s.c.head(s.m) - s.s.head(s.m)).lpNorm<1>();
+  }
+}
+
+double Iterate::objective(const StageOcp& ocp) const {
+  double f = 0.0;
+  for (int k = 0; k <= N_; ++k) f += ocp.cost(k, st_[k].w);
+  return f;
+}
+
+double Iterate::barrierSlope(double mu, const std::vector<RiccatiStage>& kkt) const {
+  double d = 0.0;
+  for (int k = 0; k <= N_; ++k) {
+    const Stage& s = st_[k];
+    const StageVector& dw = kkt[k].dw;
+    for (int i = 0; i < kNw; ++i) {
+      if (!s.free[i]) continue;
+      d += s.grad[i] * dw[i];
+      if (s.has_lo[i]) d -= mu * dw[i] / (s.w[i] - s.lo[i]);
+      if (s.has_hi[i]) d += mu * dw[i] / (s.hi[i] - s.w[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (s.row_lo[i]) d -= mu * s.ds[i] / (s.s[i] - s.rl[i]);
+      if (s.row_hi[i]) d += mu * s.ds[i] / (s.ru[i] - s.s[i]);
+    }
+  }
+  return d;
+}
+
+void Iterate::accept(double alpha, double alpha_z, double mu,
+                     const std::vector<RiccatiStage>& kkt) {
+  for (int k = 0; k <= N_; ++k) {
+    Stage& s = st_[k];
+    for (int i = 0; i < kNw; ++i)
+      if (s.free[i]) s.w[i] += alpha * kkt[k].dw[i];
+    s.lambda += alpha * s.dlambda;
+    for (int i = 0; i < s.m; ++i) {
+      s.s[i] += alpha * s.ds[i];
+      s.y[i] += alpha * s.dy[i];
+      if (s.row_lo[i]) s.vl[i] = safeguard(s.vl[i] + alpha_z * s.dvl[i], s.s[i] - s.rl[i], mu);
+      if (s.row_hi[i]) s.vu[i] = safeguard(s.vu[i] + alpha_z * s.dvu[i], s.ru[i] - s.s[i], mu);
+    }
+    for (int i = 0; i < kNw; ++i) {
+      if (s.has_lo[i]) s.zl[i] = safeguard(s.zl[i] + alpha_z * s.dzl[i], s.w[i] - s.lo[i], mu);
+      if (s.has_hi[i]) s.zu[i] = safeguard(s.zu[i] + alpha_z * s.dzu[i], s.hi[i] - s.w[i], mu);
+    }
+  }
+}
+
+double Iterate::relativeStepSize(const std::vector<RiccatiStage>& kkt) const {
+  double r = 0.0;
+  for (int k = 0; k <= N_; ++k)
+    for (int i = 0; i < kNw; ++i)
+      if (st_[k].free[i]) r = std::max(r, std::abs(kkt[k].dw[i]) / (1.0 + std::abs(st_[k].w[i])));
+  return r;
+}
+
+PrimalDual Iterate::flat(const StageOcp& ocp) const {
+  const int N = N_;
+  const int M = static_cast<int>(ocp.obstacleConstraints().size());
+  const int flat_rows = kNx + 1 + StageOcp::kBoxRows + M;
+  PrimalDual out;
+  const int n = kNw * N + kNx;
+  out.z.resize(n);
+  out.z_lower.setZero(n);
+  out.z_upper.setZero(n);
+  out.lambda.resize(flat_rows * N);
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    const int len = k < N ? kNw : kNx;
+    out.z.segment(kNw * k, len) = s.w.head(len);
+    out.z_lower.segment(kNw * k, len) = s.zl.head(len);
+    out.z_upper.segment(kNw * k, len) = s.zu.head(len);
+    if (k < N) {
+      out.lambda.segment<kNx>(flat_rows * k) = -st_[k + 1].lambda;
+      out.lambda[flat_rows * k + kNx] = s.y[0];
+    }
+    if (k >= 1) {
+      const int off = ocp.positionRowOffset(k);
+      for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
+        out.lambda[flat_rows * (k - 1) + kNx + 1 + j] = s.y[off + j];
+    }
+  }
+  return out;
+}
+
+}  // namespace quadnav::riccati

@@ -1,0 +1,91 @@
+#pragma once
+// The iterate of the Riccati interior point, stage by stage, and what is computed at it
+// (private to src/solvers/). Allocated once per horizon length and row count.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "quadnav/ocp/stage_ocp.hpp"
+#include "quadnav/solvers/nlp.hpp"
+#include "quadnav/solvers/riccati_recursion.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
+
+namespace quadnav::riccati {
+
+/// One stage k: variables w = (x, v) with bounds, general rows c(w) = s with slack bounds,
+/// the multipliers (λ of the dynamics into k, y of the rows, z of the bounds, v of the slacks).
+struct Stage {
+  StageVector w, lo, hi;
+  std::array<bool, kNw> has_lo{}, has_hi{}, fixed{}, free{};  // free: a variable of the solver
+  StageVector zl, zu;  // bound multipliers (0 where there is no bound)
+  State lambda;        // dynamics into stage k
+  int m = 0;           // rows
+  Eigen::VectorXd c, rl, ru, s, y, vl, vu;
+  std::vector<char> row_lo, row_hi;
+  RowJacobian C;
+  // Derivatives at w.
+  State F;             // F(w) (k < N)
+  DynamicsJacobian J;  // ∂F/∂w
+  StageVector grad, hdiag;
+  StageMatrix Hl;  // ∇²L without barrier terms
+  // Step.
+  StageVector dzl, dzu;
+  Eigen::VectorXd ds, dy, dvl, dvu;
+  State dlambda;
+  // Line-search trial.
+  StageVector w_t;
+  Eigen::VectorXd s_t, c_t;
+};
+
+/// Errors of the current iterate (IPOPT's definitions, unscaled unless named).
+struct Errors {
+  double primal = 0.0;    ///< max |F − x⁺|, |c − s|
+  double dual = 0.0;      ///< max |∇_w L|, |∇_s L|
+  double compl0 = 0.0;    ///< max complementarity
+  double complMu = 0.0;   ///< max |complementarity − μ|
+  double scaled0 = 0.0;   ///< IPOPT's overall error E_0 (dual and compl. scaled by s_d, s_c)
+  double scaledMu = 0.0;  ///< E_μ
+};
+
+class Iterate {
+ public:
+  /// Sizes every stage for N intervals and `rows` rows per stage (no allocation when smaller).
+  void reserve(int N, int rows);
+  /// The starting point from `start` (flat layout): x_0 = x̂, pushed into bounds, slacks from c.
+  void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu);
+  /// Values, gradients, Jacobians and (per `hessian`) second derivatives at the iterate.
+  /// False when a value is not finite.
+  bool evaluate(const StageOcp& ocp, HessianApproximation hessian);
+  Errors errors(double mu) const;
+  /// Fills the KKT stages with the condensed Hessian and gradient of the barrier problem (μ).
+  void condense(double mu, std::vector<RiccatiStage>& kkt) const;
+  /// Recovers the slack and multiplier steps from the Riccati solution.
+  void recoverStep(double mu, const std::vector<RiccatiStage>& kkt);
+  /// Largest α ≤ 1 keeping primal (or dual) variables a fraction τ inside their bounds.
+  double maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) const;
+  double maxDualStep(double tau) const;
+  /// θ (ℓ1 infeasibility) and φ (barrier objective) of the trial point w + αΔw, s + αΔs; false
+  /// when not finite.
+  bool trial(const StageOcp& ocp, double alpha, double mu, const std::vector<RiccatiStage>& kkt,
+             double& theta, double& phi);
+  /// θ and φ at the current point (after evaluate()).
+  void measures(double mu, double& theta, double& phi) const;
+  /// ∇φᵀΔ along the step.
+  double barrierSlope(double mu, const std::vector<RiccatiStage>& kkt) const;
+  /// Takes the step (primal and λ, y with α, bound multipliers with α_z) and applies IPOPT's
+  /// κ_Σ safeguard.
+  void accept(double alpha, double alpha_z, double mu, const std::vector<RiccatiStage>& kkt);
+  /// The iterate in the flat layout of MultipleShootingProblem (IPOPT's multiplier signs).
+  PrimalDual flat(const StageOcp& ocp) const;
+  double objective(const StageOcp& ocp) const;
+  /// max |Δw| / (1 + |w|): a step this small is taken without line search.
+  double relativeStepSize(const std::vector<RiccatiStage>& kkt) const;
+  int horizon() const { return N_; }
+
+ private:
+  std::vector<Stage> st_;
+  int N_ = 0;
+  int rows_ = -1;
+};
+
+}  // namespace quadnav::riccati

@@ -1,0 +1,246 @@
+#include "quadnav/solvers/riccati_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+#include "quadnav/report/log.hpp"
+#include "riccati_iterate.hpp"
+
+namespace quadnav {
+
+namespace {
+
+// IPOPT's constants (Wächter & Biegler 2006), under IPOPT's option names where it has them.
+constexpr double kKappaEps = 10.0;  // barrier_tol_factor
+constexpr double kKappaMu = 0.2;    // mu_linear_decrease_factor
+constexpr double kThetaMu = 1.5;    // mu_superlinear_decrease_power
+constexpr double kGammaTheta = 1e-5;
+constexpr double kGammaPhi = 1e-8;
+constexpr double kDeltaSwitch = 1.0;
+constexpr double kSTheta = 1.1;
+constexpr double kSPhi = 2.3;
+constexpr double kEtaPhi = 1e-8;
+constexpr double kGammaAlpha = 0.05;
+constexpr double kDeltaFirst = 1e-4;    // first_hessian_perturbation
+constexpr double kDeltaMin = 1e-20;     // min_hessian_perturbation
+constexpr double kDeltaMax = 1e40;      // max_hessian_perturbation
+constexpr double kDeltaIncFirst = 100;  // perturb_inc_fact_first
+constexpr double kDeltaInc = 8;         // perturb_inc_fact
+constexpr double kDeltaDec = 1.0 / 3;   // perturb_dec_fact
+
+struct FilterEntry {
+  double theta, phi;
+};
+
+bool acceptableToFilter(const std::vector<FilterEntry>& f, double theta, double phi) {
+  for (const auto& e : f)
+    if (theta >= e.theta && phi >= e.phi) return false;
+  return true;
+}
+
+}  // namespace
+
+void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("--riccati " + text + ": expected key=value");
+  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
+  auto number = [&](double& target, bool positive) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != value.size() || !std::isfinite(v) || (positive ? v <= 0.0 : v < 0.0))
+      throw std::invalid_argument("--riccati " + key + "=" + value + ": must be a number " +
+                                  (positive ? "> 0" : ">= 0"));
+    target = v;
+  };
+  if (key == "tol") return number(o.tol, true);
+  if (key == "constr_viol_tol") return number(o.constr_viol_tol, true);
+  if (key == "dual_inf_tol") return number(o.dual_inf_tol, true);
+  if (key == "compl_inf_tol") return number(o.compl_inf_tol, true);
+  if (key == "acceptable_tol") return number(o.acceptable_tol, true);
+  if (key == "mu_init") return number(o.mu_init, true);
+  if (key == "warm_mu_init") return number(o.warm_mu_init, true);
+  if (key == "bound_push") return number(o.bound_push, true);
+  if (key == "warm_bound_push") return number(o.warm_bound_push, true);
+  if (key == "acceptable_iter") {
+    double v = 0.0;
+    number(v, false);
+    if (v != std::floor(v) || v > 1e6)
+      throw std::invalid_argument("--riccati acceptable_iter=" + value +
+                                  ": must be an integer >= 0");
+    o.acceptable_iter = static_cast<int>(v);
+    return;
+  }
+  throw std::invalid_argument("--riccati " + text + ": unknown option '" + key +
+                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
+                              "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
+                              "bound_push, warm_bound_push)");
+}
+
+struct RiccatiSolver::Workspace {
+  riccati::Iterate it;
+  std::vector<RiccatiStage> kkt;
+  std::vector<FilterEntry> filter;
+};
+
+RiccatiSolver::RiccatiSolver(RiccatiOptions options)
+    : options_(options), ws_(std::make_unique<Workspace>()) {}
+
+RiccatiSolver::~RiccatiSolver() = default;
+
+SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                                    const SolveRequest& request) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  const StageOcp& ocp = problem.stages();
+  const RiccatiOptions& o = options_;
+  const int N = ocp.horizon();
+  Workspace& ws = *ws_;
+  riccati::Iterate& it = ws.it;
+  it.reserve(N, ocp.rowCapacity());
+  if (static_cast<int>(ws.kkt.size()) < N + 1) ws.kkt.resize(N + 1);
+  stats_ = {};
+
+  const bool warm = request.warm_start && start.hasDuals();
+  double mu = warm ? o.warm_mu_init : o.mu_init;
+  const double mu_min = o.tol / 10.0;
+  it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
+
+  SolveResult out;
+  auto finish = [&](SolveStatus status, const char* word) {
+    out.status = status;
+    out.solver_status = word;
+    out.solution = it.flat(ocp);
+    out.objective = it.objective(ocp);
+    const bool finite = out.solution.z.allFinite();
+    if (!finite) out.status = SolveStatus::kFailure;
+    out.max_constraint_violation =
+        finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
+    stats_.final_mu = mu;
+    out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    log::debug("riccati: " + std::string(word) + " after " + std::to_string(out.iterations) +
+               " iterations");
+    return out;
+  };
+  if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+
+  ws.filter.clear();
+  double theta, phi;
+  it.measures(mu, theta, phi);
+  phi += it.objective(ocp);
+  const double theta_max = 1e4 * std::max(1.0, theta);
+  const double theta_min = 1e-4 * std::max(1.0, theta);
+  double delta_last = 0.0;
+  int acceptable_count = 0;
+  const bool debug = log::enabled(log::Level::kDebug);
+  if (debug)
+    log::debug("riccati: N = " + std::to_string(N) + ", " + (warm ? "warm" : "cold") +
+               " start, mu = " + std::to_string(mu) +
+               "\n iter    objective    inf_pr   inf_du lg(mu) lg(rg) alpha_du alpha_pr ls");
+  double alpha_pr = 0.0, alpha_du = 0.0, delta = 0.0;
+  int ls = 0;
+
+  for (int iter = 0;; ++iter) {
+    riccati::Errors e = it.errors(mu);
+    if (debug) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%5d %13.7e %8.2e %8.2e %6.2f %6.2f %8.2e %8.2e %2d", iter,
+                    it.objective(ocp), e.primal, e.dual, std::log10(mu),
+                    delta > 0 ? std::log10(delta) : -99.0, alpha_du, alpha_pr, ls);
+      log::debug(line);
+    }
+    out.iterations = iter;
+    if (e.scaled0 <= o.tol && e.primal <= o.constr_viol_tol && e.dual <= o.dual_inf_tol &&
+        e.compl0 <= o.compl_inf_tol)
+      return finish(SolveStatus::kSuccess, "converged");
+    const bool acceptable = e.scaled0 <= o.acceptable_tol && e.primal <= 1e-2 && e.compl0 <= 1e-2;
+    acceptable_count = acceptable ? acceptable_count + 1 : 0;
+    if (o.acceptable_iter > 0 && acceptable_count >= o.acceptable_iter)
+      return finish(SolveStatus::kAcceptable, "acceptable");
+    if (iter >= request.max_iterations) return finish(SolveStatus::kIterationCap, "iteration_cap");
+
+    // Monotone barrier update (Fiacco–McCormick), possibly several times at once.
+    bool mu_changed = false;
+    while (e.scaledMu <= kKappaEps * mu && mu > mu_min) {
+      mu = std::max(mu_min, std::min(kKappaMu * mu, std::pow(mu, kThetaMu)));
+      e = it.errors(mu);
+      mu_changed = true;
+    }
+    if (mu_changed) ws.filter.clear();
+
+    // Newton step with inertia correction: regularise until every stage's R̄ is positive
+    // definite.
+    it.condense(mu, ws.kkt);
+    const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
+    delta = 0.0;
+    int bad = riccatiSolve(ws.kkt, N, dx0, 0.0);
+    if (bad >= 0) {
+      delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
+      for (;;) {
+        ++stats_.inertia_corrections;
+        bad = riccatiSolve(ws.kkt, N, dx0, delta);
+        if (bad < 0) break;
+        delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
+        if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");
+      }
+      delta_last = delta;
+    }
+    it.recoverStep(mu, ws.kkt);
+
+    // Filter line search (IPOPT's, without second-order corrections or restoration).
+    const double tau = std::max(0.99, 1.0 - mu);
+    const double alpha_max = it.maxPrimalStep(tau, ws.kkt);
+    alpha_du = it.maxDualStep(tau);
+    it.measures(mu, theta, phi);
+    phi += it.objective(ocp);
+    const double slope = it.barrierSlope(mu, ws.kkt);
+    double alpha = alpha_max;
+    bool accepted = false;
+    ls = 0;
+    if (it.relativeStepSize(ws.kkt) < 10 * std::numeric_limits<double>::epsilon()) {
+      accepted = true;
+    } else {
+      double alpha_min = kGammaTheta;
+      if (slope < 0.0) {
+        alpha_min = std::min(kGammaTheta, kGammaPhi * theta / -slope);
+        if (theta <= theta_min)
+          alpha_min = std::min(alpha_min,
+                               kDeltaSwitch * std::pow(theta, kSTheta) / std::pow(-slope, kSPhi));
+      }
+      alpha_min *= kGammaAlpha;
+      while (!accepted && alpha >= alpha_min) {
+        ++ls;
+        ++stats_.line_search_trials;
+        double theta_t, phi_t;
+        if (it.trial(ocp, alpha, mu, ws.kkt, theta_t, phi_t) && theta_t <= theta_max &&
+            acceptableToFilter(ws.filter, theta_t, phi_t)) {
+          const bool switching =
+              slope < 0.0 && theta <= theta_min &&
+              alpha * std::pow(-slope, kSPhi) > kDeltaSwitch * std::pow(theta, kSTheta);
+          if (switching) {
+            accepted = phi_t <= phi + kEtaPhi * alpha * slope;  // Armijo on φ
+          } else if (theta_t <= (1 - kGammaTheta) * theta || phi_t <= phi - kGammaPhi * theta) {
+            accepted = true;
+            ws.filter.push_back({(1 - kGammaTheta) * theta, phi - kGammaPhi * theta});
+          }
+        }
+        if (!accepted) alpha *= 0.5;
+      }
+    }
+    if (!accepted) return finish(SolveStatus::kFailure, "line_search_failed");
+    alpha_pr = alpha;
+    it.accept(alpha, alpha_du, mu, ws.kkt);
+    if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+  }
+}
+
+}  // namespace quadnav
