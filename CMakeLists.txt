@@ -39,6 +39,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 add_library(quadnav_core
   src/model/parameters.cpp
   src/model/dynamics.cpp
+  src/model/discrete_derivatives.cpp
   src/course/course.cpp
   src/course/course_reader.cpp
   src/course/geometry.cpp

@@ -63,13 +63,26 @@ BENCHMARK(BM_Rk4Jacobian)->Apply(stats)->Unit(benchmark::kMicrosecond);
 void BM_Rk4LagrangianHessian(benchmark::State& state) {
   const Point p;
   const Params th = nominalParams();
-  Eigen::Matrix<double, kNonlinearVars, kNonlinearVars> H;
+  NonlinearHessian H;
   for (auto _ : state) {
     benchmark::DoNotOptimize(discreteStepLagrangianHessian(p.x, p.u, th, 0.1, p.lambda, H));
     benchmark::ClobberMemory();
   }
 }
 BENCHMARK(BM_Rk4LagrangianHessian)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+// Value, Jacobian and Lagrangian Hessian in one pass (what the Riccati solver evaluates).
+void BM_Rk4Derivatives(benchmark::State& state) {
+  const Point p;
+  const Params th = nominalParams();
+  StateJacobian J;
+  NonlinearHessian H;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(discreteStepDerivatives(p.x, p.u, th, 0.1, p.lambda, J, H));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_Rk4Derivatives)->Apply(stats)->Unit(benchmark::kMicrosecond);
 
 // A problem on the default course with N intervals and K obstacles (copies of the course's,
 // shifted along x so that they all constrain), at the A* guess.

@@ -46,8 +46,7 @@ State discreteStepFullJacobian(const State& x, const Input& u, const Params& th,
 }
 
 double discreteStepLagrangianHessian(const State& x, const Input& u, const Params& th, double h,
-                                     const State& lambda,
-                                     Eigen::Matrix<double, kNonlinearVars, kNonlinearVars>& H) {
+                                     const State& lambda, NonlinearHessian& H) {
   using SO = SecondOrder<kNonlinearVars>;
   StateT<SO> xs;
   InputT<SO> us;

@@ -67,6 +67,19 @@ State StageOcp::dynamics(const StageVector& w) const {
   return discreteStep<double, double>(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_);
 }
 
+State StageOcp::dynamicsDerivatives(const StageVector& w, const State& lambda, DynamicsJacobian& J,
+                                    StageMatrix& H) const {
+  StateJacobian Jxu;
+  NonlinearHessian Hn;
+  const State F =
+      discreteStepDerivatives(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_, lambda, Jxu, Hn);
+  J.leftCols<kNx + kNu>() = Jxu;
+  J.col(kSlack).setZero();
+  for (int a = 0; a < kNonlinearVars; ++a)
+    for (int b = 0; b < kNonlinearVars; ++b) H(kNonlinearIndex[a], kNonlinearIndex[b]) += Hn(a, b);
+  return F;
+}
+
 State StageOcp::dynamicsJacobian(const StageVector& w, DynamicsJacobian& J) const {
   StateJacobian Jxu;
   const State F = discreteStepJacobian(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_, Jxu);
@@ -76,8 +89,9 @@ State StageOcp::dynamicsJacobian(const StageVector& w, DynamicsJacobian& J) cons
 }
 
 void StageOcp::addDynamicsHessian(const StageVector& w, const State& lambda, StageMatrix& H) const {
-  Eigen::Matrix<double, kNonlinearVars, kNonlinearVars> Hn;
-  discreteStepLagrangianHessian(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_, lambda, Hn);
+  StateJacobian J;
+  NonlinearHessian Hn;
+  discreteStepDerivatives(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_, lambda, J, Hn);
   for (int a = 0; a < kNonlinearVars; ++a)
     for (int b = 0; b < kNonlinearVars; ++b) H(kNonlinearIndex[a], kNonlinearIndex[b]) += Hn(a, b);
 }

@@ -109,9 +109,9 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
     s.Hl.setZero();
     s.Hl.diagonal() = s.hdiag;
     if (k < N) {
-      s.F = ocp.dynamicsJacobian(s.w, s.J);
-      if (hessian == HessianApproximation::kExact)
-        ocp.addDynamicsHessian(s.w, st_[k + 1].lambda, s.Hl);
+      s.F = hessian == HessianApproximation::kExact
+                ? ocp.dynamicsDerivatives(s.w, st_[k + 1].lambda, s.J, s.Hl)
+                : ocp.dynamicsJacobian(s.w, s.J);
       finite = finite && s.F.allFinite() && s.J.allFinite();
     }
     if (s.m > 0) {

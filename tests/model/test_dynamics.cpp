@@ -143,7 +143,7 @@ TEST(Dynamics, LagrangianHessianMatchesFiniteDifferences) {
     randomPoint(rng, x, u);
     State lambda;
     for (int i = 0; i < kNx; ++i) lambda[i] = std::uniform_real_distribution<>(-1, 1)(rng);
-    Eigen::Matrix<double, kNonlinearVars, kNonlinearVars> H;
+    NonlinearHessian H;
     const double v = discreteStepLagrangianHessian(x, u, th, 0.1, lambda, H);
     EXPECT_NEAR(v, lambda.dot(discreteStep(x, u, th, 0.1)), 1e-12);
     Eigen::VectorXd xu(kNx + kNu);
@@ -159,6 +159,36 @@ TEST(Dynamics, LagrangianHessianMatchesFiniteDifferences) {
       for (int b = 0; b < kNonlinearVars; ++b)
         Hfull(kNonlinearIndex[a], kNonlinearIndex[b]) = H(a, b);
     EXPECT_LT((Hfull - Hfd).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + Hfd.cwiseAbs().maxCoeff()));
+  }
+}
+
+// The one-pass derivatives (stage adjoints, model blocks) against the whole-step AD reference,
+// at random points with large angles and rates and perturbed parameters.
+TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<> U(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    State x;
+    Input u;
+    randomPoint(rng, x, u);
+    x.segment<3>(3) *= 1.5;
+    x.tail<3>() *= 3.0;
+    Params th = nominalParams();
+    for (int i = 0; i < kNtheta - 1; ++i) th[i] *= 1.0 + 0.3 * U(rng);
+    State lambda;
+    for (int i = 0; i < kNx; ++i) lambda[i] = 10.0 * U(rng);
+    StateJacobian J, Jref;
+    NonlinearHessian H, Href;
+    const State F = discreteStepDerivatives(x, u, th, 0.1, lambda, J, H);
+    const State Fref = discreteStepJacobian(x, u, th, 0.1, Jref);
+    discreteStepLagrangianHessian(x, u, th, 0.1, lambda, Href);
+    EXPECT_EQ(F, Fref);  // the same arithmetic as rk4Step
+    EXPECT_EQ(F, (discreteStep<double, double>(x, u, th, 0.1)));
+    EXPECT_LT((J - Jref).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + Jref.cwiseAbs().maxCoeff()));
+    EXPECT_LT((H - Href).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + Href.cwiseAbs().maxCoeff()))
+        << "trial " << trial << "\n"
+        << H - Href;
+    EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + H.cwiseAbs().maxCoeff()));
   }
 }
 

@@ -31,10 +31,23 @@ inline constexpr int kNonlinearVars = 10;
 /// Position of the nonlinear variables in [x; u] (0-based, into the 16-vector).
 inline constexpr int kNonlinearIndex[kNonlinearVars] = {3, 4, 5, 9, 10, 11, 12, 13, 14, 15};
 
+using NonlinearHessian = Eigen::Matrix<double, kNonlinearVars, kNonlinearVars>;
+
 /// H = ∇²_{[x;u]} (λᵀ F(x, u, θ)) restricted to the nonlinear variables (10×10), by
-/// second-order forward-mode AD. Returns λᵀ F.
+/// second-order forward-mode AD through the whole RK4 step. Returns λᵀ F. The reference for
+/// discreteStepDerivatives (tests, benchmarks).
 double discreteStepLagrangianHessian(const State& x, const Input& u, const Params& th, double h,
-                                     const State& lambda,
-                                     Eigen::Matrix<double, kNonlinearVars, kNonlinearVars>& H);
+                                     const State& lambda, NonlinearHessian& H);
+
+/// x⁺ = F, its Jacobian J = ∂F/∂[x; u] and H = ∇²(λᵀF) on the nonlinear variables, in one
+/// pass: forward AD through RK4 for J and the stage points y_j, then
+///   H = Σ_j W_jᵀ ∇²(ν_jᵀ f)(y_j, u) W_j,
+/// with ν_j the adjoint of RK4's stage j and W_j = ∂(y_j, u)/∂(x, u) on the nonlinear
+/// variables (the attitude and the rates do not depend on position or velocity, so W_j is
+/// 10×10), and each ∇²(ν_jᵀ f) taken block by block of the model (eulerRates,
+/// thrustAcceleration, angularAcceleration) by second-order AD over 3–4 variables. Equal to
+/// discreteStepLagrangianHessian to rounding, about 4× faster (docs/benchmarks.md).
+State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
+                              const State& lambda, StateJacobian& J, NonlinearHessian& H);
 
 }  // namespace quadnav

@@ -6,48 +6,75 @@
 
 namespace quadnav {
 
+// The model in three blocks, each a function of the few variables it depends on; dynamics()
+// assembles them. The blocks exist so that second derivatives can be taken block by block
+// (discreteStepDerivatives), not to be called on their own.
+
+/// Euler-angle rates [φ̇, θ̇, ψ̇] of the ZYX angles from the body rates (spec/model.md).
+template <typename T>
+Eigen::Matrix<T, 3, 1> eulerRates(const T& phi, const T& the, const T& p, const T& q, const T& r) {
+  using std::cos;
+  using std::sin;
+  using std::tan;
+  const T sphi = sin(phi), cphi = cos(phi), cthe = cos(the);
+  const T qs_rc = q * sphi + r * cphi;
+  Eigen::Matrix<T, 3, 1> d;
+  d[0] = p + qs_rc * tan(the);
+  d[1] = q * cphi - r * sphi;
+  d[2] = qs_rc / cthe;
+  return d;
+}
+
+/// Thrust acceleration −(F/m)·R e_z (NED) of a total thrust F [N] at attitude (φ, θ, ψ).
+template <typename T, typename P>
+Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& phi, const T& the, const T& psi, const T& F,
+                                          const ParamsT<P>& th) {
+  using std::cos;
+  using std::sin;
+  const P inv_m = P(1.0) / th[kMass];
+  const T sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the);
+  const T spsi = sin(psi), cpsi = cos(psi);
+  const T F_m = F * inv_m;
+  Eigen::Matrix<T, 3, 1> a;
+  a[0] = -F_m * (cphi * sthe * cpsi + sphi * spsi);
+  a[1] = -F_m * (cphi * sthe * spsi - sphi * cpsi);
+  a[2] = -F_m * (cphi * cthe);
+  return a;
+}
+
+/// Angular acceleration [ṗ, q̇, ṙ] from the rotor torques (X layout) and the gyroscopic terms.
+template <typename T, typename P, typename U>
+Eigen::Matrix<T, 3, 1> angularAcceleration(const T& p, const T& q, const T& r, const InputT<U>& u,
+                                           const ParamsT<P>& th) {
+  const U T1 = u[0] * th[kThrustGain], T2 = u[1] * th[kThrustGain];
+  const U T3 = u[2] * th[kThrustGain], T4 = u[3] * th[kThrustGain];
+  const U tau_x = (T1 - T2 - T3 + T4) * th[kArm];
+  const U tau_y = (T1 + T2 - T3 - T4) * th[kArm];
+  const U tau_z = (T2 - T1 - T3 + T4) * th[kYawCoeff];
+  const P Ixx = th[kIxx], Iyy = th[kIyy], Izz = th[kIzz];
+  Eigen::Matrix<T, 3, 1> w;
+  w[0] = tau_x / Ixx + q * r * ((Iyy - Izz) / Ixx);
+  w[1] = tau_y / Iyy + p * r * ((Izz - Ixx) / Iyy);
+  w[2] = tau_z / Izz + p * q * ((Ixx - Iyy) / Izz);
+  return w;
+}
+
 /// ẋ = f(x, u, θ) exactly as in spec/model.md (NED, ZYX Euler, X rotor layout).
 /// T is the scalar of x and u, P that of θ (both may be automatic-differentiation types;
 /// P = double when θ is a constant). The result has the scalar type of x.
 template <typename T, typename P>
 StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th) {
-  using std::cos;
-  using std::sin;
-  using std::tan;
-  const T& phi = x[3];
-  const T& the = x[4];
-  const T& psi = x[5];
-  const T& p = x[9];
-  const T& q = x[10];
-  const T& r = x[11];
-  const P inv_m = P(1.0) / th[kMass];
-  const P drag_m = th[kDrag] * inv_m;
-
-  const T T1 = u[0] * th[kThrustGain], T2 = u[1] * th[kThrustGain];
-  const T T3 = u[2] * th[kThrustGain], T4 = u[3] * th[kThrustGain];
-  const T F = T1 + T2 + T3 + T4;
-  const T sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the);
-  const T spsi = sin(psi), cpsi = cos(psi);
-  const T qs_rc = q * sphi + r * cphi;
-  const T F_m = F * inv_m;
-
+  const P drag_m = th[kDrag] * (P(1.0) / th[kMass]);
+  const T F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
+              u[3] * th[kThrustGain];
   StateT<T> dx;
-  dx[0] = x[6];
-  dx[1] = x[7];
-  dx[2] = x[8];
-  dx[3] = p + qs_rc * tan(the);
-  dx[4] = q * cphi - r * sphi;
-  dx[5] = qs_rc / cthe;
-  dx[6] = -F_m * (cphi * sthe * cpsi + sphi * spsi) - x[6] * drag_m;
-  dx[7] = -F_m * (cphi * sthe * spsi - sphi * cpsi) - x[7] * drag_m;
-  dx[8] = -F_m * (cphi * cthe) - x[8] * drag_m + T(th[kGravity]);
-  const T tau_x = (T1 - T2 - T3 + T4) * th[kArm];
-  const T tau_y = (T1 + T2 - T3 - T4) * th[kArm];
-  const T tau_z = (T2 - T1 - T3 + T4) * th[kYawCoeff];
-  const P Ixx = th[kIxx], Iyy = th[kIyy], Izz = th[kIzz];
-  dx[9] = tau_x / Ixx + q * r * ((Iyy - Izz) / Ixx);
-  dx[10] = tau_y / Iyy + p * r * ((Izz - Ixx) / Iyy);
-  dx[11] = tau_z / Izz + p * q * ((Ixx - Iyy) / Izz);
+  dx.template head<3>() = x.template segment<3>(6);
+  dx.template segment<3>(3) = eulerRates<T>(x[3], x[4], x[9], x[10], x[11]);
+  const Eigen::Matrix<T, 3, 1> a = thrustAcceleration<T, P>(x[3], x[4], x[5], F, th);
+  dx[6] = a[0] - x[6] * drag_m;
+  dx[7] = a[1] - x[7] * drag_m;
+  dx[8] = a[2] - x[8] * drag_m + T(th[kGravity]);
+  dx.template tail<3>() = angularAcceleration<T, P, T>(x[9], x[10], x[11], u, th);
   return dx;
 }
 

@@ -86,6 +86,9 @@ class StageOcp {
   State dynamics(const StageVector& w) const;
   /// F and ∂F/∂w_k (the slack column is zero).
   State dynamicsJacobian(const StageVector& w, DynamicsJacobian& J) const;
+  /// F, ∂F/∂w_k and H += ∇²_w (λᵀF(w)) in one pass (discreteStepDerivatives).
+  State dynamicsDerivatives(const StageVector& w, const State& lambda, DynamicsJacobian& J,
+                            StageMatrix& H) const;
   /// H += ∇²_w (λᵀF(w)) (the exact Hessian of the dynamics' Lagrangian term).
   void addDynamicsHessian(const StageVector& w, const State& lambda, StageMatrix& H) const;
 

@@ -1,0 +1,121 @@
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "quadnav/autodiff/second_order.hpp"
+#include "quadnav/model/discrete_model.hpp"
+
+namespace quadnav {
+
+namespace {
+
+// Positions of the nonlinear variables (NonlinearHessian order: φ θ ψ p q r u1..u4).
+constexpr int kPhi = 0, kThe = 1, kPsi = 2, kP = 3, kQ = 4, kR = 5, kU1 = 6;
+
+// ∇²(νᵀ f)(y, u) on the nonlinear variables, block by block of the model.
+NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, const State& nu) {
+  NonlinearHessian H = NonlinearHessian::Zero();
+  {  // Euler-angle rates: nonlinear in φ, θ, q, r (p enters linearly).
+    using S = SecondOrder<4>;
+    const S phi = S::variable(y[3], 0), the = S::variable(y[4], 1);
+    const S q = S::variable(y[10], 2), r = S::variable(y[11], 3);
+    const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(phi, the, S(y[9]), q, r);
+    const S l = d[0] * nu[3] + d[1] * nu[4] + d[2] * nu[5];
+    const S::Mat h = l.hessian();
+    constexpr int map[4] = {kPhi, kThe, kQ, kR};
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) H(map[a], map[b]) += h(a, b);
+  }
+  {  // Thrust acceleration: nonlinear in φ, θ, ψ and the total thrust F = η Σu.
+    using S = SecondOrder<4>;
+    const double F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
+                     u[3] * th[kThrustGain];
+    const Eigen::Matrix<S, 3, 1> a = thrustAcceleration<S, double>(
+        S::variable(y[3], 0), S::variable(y[4], 1), S::variable(y[5], 2), S::variable(F, 3), th);
+    const S l = a[0] * nu[6] + a[1] * nu[7] + a[2] * nu[8];
+    const S::Mat h = l.hessian();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) H(kPhi + i, kPhi + j) += h(i, j);
+    const double eta = th[kThrustGain];  // ∂F/∂u_i; ∂²l/∂F² = 0 (l is linear in F)
+    for (int i = 0; i < kNu; ++i)
+      for (int j = 0; j < 3; ++j) {
+        H(kU1 + i, kPhi + j) += eta * h(3, j);
+        H(kPhi + j, kU1 + i) += eta * h(3, j);
+      }
+  }
+  {  // Angular acceleration: bilinear in the rates, linear in u.
+    using S = SecondOrder<3>;
+    const Eigen::Matrix<S, 3, 1> w = angularAcceleration<S, double, double>(
+        S::variable(y[9], 0), S::variable(y[10], 1), S::variable(y[11], 2), u, th);
+    const S l = w[0] * nu[9] + w[1] * nu[10] + w[2] * nu[11];
+    const S::Mat h = l.hessian();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) H(kP + a, kP + b) += h(a, b);
+  }
+  return H;
+}
+
+// νᵀ ∂f/∂y at (y, u).
+State adjointOfState(const State& y, const Input& u, const Params& th, const State& nu) {
+  using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, kNx, 1>>;
+  StateT<AD> ya;
+  InputT<AD> ua;
+  for (int i = 0; i < kNx; ++i) ya[i] = AD(y[i], kNx, i);
+  for (int i = 0; i < kNu; ++i) ua[i] = AD(u[i], Eigen::Matrix<double, kNx, 1>::Zero());
+  const StateT<AD> f = dynamics<AD, double>(ya, ua, th);
+  State out = State::Zero();
+  for (int i = 0; i < kNx; ++i) out += nu[i] * f[i].derivatives();
+  return out;
+}
+
+}  // namespace
+
+State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
+                              const State& lambda, StateJacobian& J, NonlinearHessian& H) {
+  using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, kNx + kNu, 1>>;
+  StateT<AD> xa;
+  InputT<AD> ua;
+  for (int i = 0; i < kNx; ++i) xa[i] = AD(x[i], kNx + kNu, i);
+  for (int i = 0; i < kNu; ++i) ua[i] = AD(u[i], kNx + kNu, kNx + i);
+  auto f = [&th](const StateT<AD>& y, const InputT<AD>& v) {
+    return dynamics<AD, double>(y, v, th);
+  };
+  // rk4Step's arithmetic, keeping the stage points.
+  StateT<AD> y[4], k[4];
+  y[0] = xa;
+  k[0] = f(y[0], ua);
+  y[1] = xa + k[0] * (0.5 * h);
+  k[1] = f(y[1], ua);
+  y[2] = xa + k[1] * (0.5 * h);
+  k[2] = f(y[2], ua);
+  y[3] = xa + k[2] * h;
+  k[3] = f(y[3], ua);
+  const StateT<AD> xn = xa + (k[0] + k[1] * 2.0 + k[2] * 2.0 + k[3]) * (h / 6.0);
+  State out;
+  for (int i = 0; i < kNx; ++i) {
+    out[i] = xn[i].value();
+    J.row(i) = xn[i].derivatives().transpose();
+  }
+  // Adjoints of the stages: F = x + h/6 (k1 + 2 k2 + 2 k3 + k4), y_{j+1} = x + c_j h k_j.
+  State yv[4];
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < kNx; ++i) yv[j][i] = y[j][i].value();
+  State nu[4];
+  nu[3] = (h / 6.0) * lambda;
+  nu[2] = (h / 3.0) * lambda + h * adjointOfState(yv[3], u, th, nu[3]);
+  nu[1] = (h / 3.0) * lambda + (0.5 * h) * adjointOfState(yv[2], u, th, nu[2]);
+  nu[0] = (h / 6.0) * lambda + (0.5 * h) * adjointOfState(yv[1], u, th, nu[1]);
+  // H = Σ_j W_jᵀ H_j W_j with W_j = ∂(nonlinear variables of (y_j, u))/∂(those of (x, u)).
+  H.setZero();
+  for (int j = 0; j < 4; ++j) {
+    NonlinearHessian W = NonlinearHessian::Zero();
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < kNonlinearVars; ++b)
+        W(a, b) = y[j][kNonlinearIndex[a]].derivatives()[kNonlinearIndex[b]];
+    W.bottomRightCorner<kNu, kNu>().setIdentity();
+    const NonlinearHessian Hj = stageHessian(yv[j], u, th, nu[j]);
+    H.noalias() += W.transpose() * Hj * W;
+  }
+  return out;
+}
+
+}  // namespace quadnav
