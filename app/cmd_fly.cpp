@@ -55,7 +55,7 @@ std::string stepsCsv(const FlightResult& r) {
   for (const auto& n : kParamNames) s += ",th_" + std::string(n);
   s += ",u1,u2,u3,u4,status,iterations,solve_time_s,fallback";
   for (const auto& n : kParamNames) s += ",sd_" + std::string(n);
-  s += ",horizon,solver_status,step_time_s\n";
+  s += ",horizon,solver_status,step_time_s,deadline_miss\n";
   for (const StepLog& l : r.steps) {
     s += formatNumber(l.t);
     for (int i = 0; i < kNx; ++i) s += "," + formatNumber(l.y[i]);
@@ -66,7 +66,7 @@ std::string stepsCsv(const FlightResult& r) {
          formatNumber(l.solve_time_s) + "," + (l.fallback ? "1" : "0");
     for (int i = 0; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
     s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," +
-         formatNumber(l.step_time_s) + "\n";
+         formatNumber(l.step_time_s) + "," + (l.deadline_miss ? "1" : "0") + "\n";
   }
   return s;
 }
@@ -83,7 +83,7 @@ int runFly(FlyArgs a) {
   const Course c = loadLimitedCourse(a.course);
   if (a.out.empty()) a.out = "quadnav-out/" + c.name;
   ClosedLoopOptions opt;
-  opt.nmpc = nmpcOptions(a.control);
+  applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
   opt.input_noise = a.input_noise;
   opt.seed = a.seed;
@@ -140,6 +140,13 @@ int runFly(FlyArgs a) {
       "fallbacks %d, capped iterates applied %d\n",
       total_s, plan_s, 1e3 * percentile(step_times, 0.5), 1e3 * percentile(step_times, 0.99),
       1e3 * percentile(step_times, 1.0), r.fallbacks, r.capped_applied);
+  std::printf("solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
+              a.control.solver.c_str(),
+              a.control.solver == "riccati" ? (", " + a.control.hessian + " Hessian").c_str() : "",
+              a.control.delay.c_str(), r.deadline_misses, static_cast<int>(r.steps.size()),
+              opt.delay == DelayMode::kMeasured
+                  ? " (measured delay: the flight depends on this machine's timing)"
+                  : "");
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNtheta; ++i)
     std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(),
@@ -201,6 +208,7 @@ int runFly(FlyArgs a) {
         {"step_p99_s", percentile(step_times, 0.99)},
         {"step_max_s", percentile(step_times, 1.0)},
         {"fallbacks", r.fallbacks},
+        {"deadline_misses", r.deadline_misses},
         {"max_consecutive_fallbacks", r.max_consecutive_fallbacks},
         {"capped_iterates_applied", r.capped_applied}}},
       {"params_true", paramsJson(truth)},
@@ -210,7 +218,12 @@ int runFly(FlyArgs a) {
        {{"one_step", {{"estimated", e1h}, {"nominal", e1n}}},
         {"one_second", {{"estimated", e10h}, {"nominal", e10n}}}}},
       {"control",
-       {{"terminal_margin_steps", a.control.terminal_margin},
+       {{"solver", a.control.solver},
+        {"hessian", a.control.solver == "riccati" ? nlohmann::json(a.control.hessian)
+                                                  : nlohmann::json(nullptr)},
+        {"delay", a.control.delay},
+        {"deterministic", opt.delay != DelayMode::kMeasured},
+        {"terminal_margin_steps", a.control.terminal_margin},
         {"guess", a.control.guess},
         {"horizon", a.control.horizon},
         {"estimator", !a.no_estimator}}},

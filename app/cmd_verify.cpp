@@ -59,7 +59,10 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
          << obstacleCount(course_seed, range) << (a.rotate ? " --rotate" : "") << " --out run-"
          << index << ".json && quadnav fly run-" << index << ".json --perturb " << a.perturb
          << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise
-         << (a.control.guess != "astar" ? " --guess " + a.control.guess : "");
+         << (a.control.guess != "astar" ? " --guess " + a.control.guess : "")
+         << (a.control.solver != "riccati" ? " --solver " + a.control.solver : "")
+         << (a.control.hessian != "exact" ? " --hessian " + a.control.hessian : "")
+         << (a.control.delay != "none" ? " --delay " + a.control.delay : "");
   return replay.str();
 }
 
@@ -76,6 +79,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
             {"flight_seed", flight_seed},
             {"obstacles", c.obstacles.size()},
             {"perturb", a.perturb},
+            {"solver", a.control.solver},
+            {"delay", a.control.delay},
             {"noise", a.noise},
             {"course",
              {{"box_size", {c.box.size()[0], c.box.size()[1], c.box.size()[2]}},
@@ -99,7 +104,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   const double plan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ClosedLoopOptions opt;
-  opt.nmpc = nmpcOptions(a.control);
+  applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
   opt.seed = flight_seed;
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
@@ -123,7 +128,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
                      {"step_median_s", percentile(st, 0.5)},
                      {"step_p99_s", percentile(st, 0.99)},
                      {"step_max_s", percentile(st, 1.0)},
-                     {"fallbacks", r.fallbacks}};
+                     {"fallbacks", r.fallbacks},
+                     {"deadline_misses", r.deadline_misses}};
   return line;
 }
 
@@ -131,7 +137,7 @@ void printSummary(const std::vector<json>& lines) {
   int feasible = 0, ok = 0, crashed = 0;
   std::map<std::string, int> reasons;
   std::vector<double> totals, p99s;
-  int fallbacks = 0;
+  int fallbacks = 0, misses = 0, steps = 0;
   for (const auto& l : lines) {
     if (l.value("crashed", false)) ++crashed;
     if (!l.value("feasible", false)) {
@@ -147,6 +153,8 @@ void printSummary(const std::vector<json>& lines) {
       if (c.contains("total_s")) totals.push_back(c["total_s"].get<double>());
       if (c.contains("step_p99_s")) p99s.push_back(c["step_p99_s"].get<double>());
       fallbacks += c.value("fallbacks", 0);
+      misses += c.value("deadline_misses", 0);
+      steps += c.value("steps", 0);
     }
   }
   const auto [lo, hi] = wilsonInterval(ok, feasible);
@@ -157,9 +165,10 @@ void printSummary(const std::vector<json>& lines) {
   if (!totals.empty())
     std::printf(
         "compute  per course min %.2f, median %.2f, p90 %.2f, max %.2f s; per-step p99 "
-        "median %.0f ms, max %.0f ms; fallbacks %d\n",
+        "median %.0f ms, max %.0f ms; fallbacks %d; deadline misses %d of %d steps\n",
         percentile(totals, 0), percentile(totals, 0.5), percentile(totals, 0.9),
-        percentile(totals, 1), 1e3 * percentile(p99s, 0.5), 1e3 * percentile(p99s, 1), fallbacks);
+        percentile(totals, 1), 1e3 * percentile(p99s, 0.5), 1e3 * percentile(p99s, 1), fallbacks,
+        misses, steps);
 }
 
 // What a result line must look like to be summarised: the keys verify writes, each of its type

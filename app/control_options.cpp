@@ -62,6 +62,11 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
     cmd->add_option("--min-horizon", a.min_horizon, "The shrinking horizon never gets shorter")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
+    cmd->add_option("--delay", a.delay,
+                    "When a computed input reaches the rotors: none (at once), STEPS (that many "
+                    "samples later, with the state predicted over them) or measured (after the "
+                    "step's measured compute time; not deterministic)")
+        ->capture_default_str();
     cmd->add_flag("--no-warm-start", a.no_warm_start,
                   "Start every solve from the shifted primal only");
   }
@@ -129,6 +134,28 @@ NmpcOptions nmpcOptions(const ControlArgs& a) {
   o.min_horizon = a.min_horizon;
   o.warm_start = !a.no_warm_start;
   return o;
+}
+
+void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
+  o.nmpc = nmpcOptions(a);
+  if (a.delay == "none") {
+    o.delay = DelayMode::kNone;
+  } else if (a.delay == "measured") {
+    o.delay = DelayMode::kMeasured;
+  } else {
+    std::size_t used = 0;
+    int d = 0;
+    try {
+      d = std::stoi(a.delay, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.delay.size() || d < 1 || d > 100)
+      throw UsageError("--delay " + a.delay +
+                       ": expected none, measured or a whole number of steps from 1 to 100");
+    o.delay = DelayMode::kSteps;
+    o.delay_steps = d;
+  }
 }
 
 bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Trajectory& guess,

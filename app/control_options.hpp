@@ -7,6 +7,7 @@
 #include "quadnav/course/course.hpp"
 #include "quadnav/ocp/nmpc.hpp"
 #include "quadnav/planning/path.hpp"
+#include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
@@ -31,6 +32,7 @@ struct ControlArgs {
   int horizon_length = NmpcOptions{}.receding_length;
   int min_horizon = NmpcOptions{}.min_horizon;
   bool no_warm_start = false;
+  std::string delay = "none";  ///< none, STEPS (≥ 1) or measured
   std::string log_level = "warning";
 };
 
@@ -45,6 +47,8 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
 /// Creates an output directory; failure is a UsageError naming it.
 void prepareOutputDirectory(const std::string& dir);
 NmpcOptions nmpcOptions(const ControlArgs& a);
+/// The closed loop's controller options: NMPC, delay (--delay, a UsageError when malformed).
+void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);
 
 /// Plans the course with A* (or nothing for --guess straight) and builds the first guess;
 /// returns false with `why` set when A* finds no path.

@@ -113,7 +113,8 @@ State discreteStepDerivatives(const State& x, const Input& u, const Params& th, 
         W(a, b) = y[j][kNonlinearIndex[a]].derivatives()[kNonlinearIndex[b]];
     W.bottomRightCorner<kNu, kNu>().setIdentity();
     const NonlinearHessian Hj = stageHessian(yv[j], u, th, nu[j]);
-    H.noalias() += W.transpose() * Hj * W;
+    const NonlinearHessian HW = Hj.lazyProduct(W);  // (GEMM kernels are slower at 10×10)
+    H.noalias() += W.transpose().lazyProduct(HW);
   }
   return out;
 }

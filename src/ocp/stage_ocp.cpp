@@ -140,7 +140,9 @@ void StageOcp::rowValues(int k, const StageVector& w, double* c) const {
   if (k >= 1) positionRowValues(w.head<3>(), c + r);
 }
 
-void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J) const {
+void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J, const double* y,
+                           Eigen::Matrix3d* Hp) const {
+  if (Hp) Hp->setZero();
   int r = 0;
   if (k < N_) {
     c[r] = w.segment<kNu>(kU).sum() - w[kSlack];
@@ -161,6 +163,7 @@ void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& 
     c[r] = e.value;
     J.row(r).setZero();
     J.row(r).head<3>() = e.gradient.transpose();
+    if (Hp && y[r] != 0.0) *Hp += y[r] * e.hessian;
     ++r;
   }
 }

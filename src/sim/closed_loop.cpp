@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <deque>
 
+#include "quadnav/model/discrete_model.hpp"
 #include "quadnav/report/log.hpp"
 
 namespace quadnav {
@@ -23,6 +26,17 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   std::normal_distribution<double> input_normal(0.0, 1.0);
   Ekf ekf(course.start.state(), nominal, opt.ekf, dt);
   Nmpc mpc(course, opt.nmpc, solver);
+
+  // Delay compensation: the inputs already sent for the next d steps, and the guess shifted to
+  // the first solve's time t_d.
+  const int d = opt.delay == DelayMode::kSteps ? std::max(1, opt.delay_steps) : 0;
+  std::deque<Input> pending(d, Input::Constant(hoverThrust(nominal)));
+  Trajectory delayed_guess = guess;
+  if (d > 0 && static_cast<int>(guess.u.size()) > d) {
+    delayed_guess.x.erase(delayed_guess.x.begin(), delayed_guess.x.begin() + d);
+    delayed_guess.u.erase(delayed_guess.u.begin(), delayed_guess.u.begin() + d);
+  }
+  Input previous_input = Input::Constant(hoverThrust(nominal));  // held under kMeasured
 
   Trajectory last_plan;  // the plan the applied inputs come from
   int plan_age = 0;      // control steps since last_plan was computed
@@ -46,9 +60,12 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     log.th_est = ekf.params();
     log.th_std = ekf.paramStddev();
 
+    // The state the new input will meet: x̂ predicted over the inputs already sent.
+    State x_start = x_hat;
+    for (const Input& up : pending) x_start = discreteStep<double, double>(x_start, up, th_hat, dt);
     NmpcStep s;
-    if (x_hat.allFinite()) {
-      s = mpc.solve(j, x_hat, th_hat, &guess);
+    if (x_start.allFinite()) {
+      s = mpc.solve(j + d, x_start, th_hat, &delayed_guess);
     } else {
       s.result.status = SolveStatus::kFailure;
       s.result.solver_status = "invalid_state_estimate";
@@ -87,6 +104,11 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
                    (have_plan ? "the shifted previous plan" : "hover"));
     }
     log.u = log.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
+    if (d > 0) {  // the new input goes to the back of the queue; the front is applied now
+      pending.push_back(log.u);
+      log.u = pending.front();
+      pending.pop_front();
+    }
     applied.push_back(log.u);
 
     Input u_plant = log.u;
@@ -94,11 +116,27 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       for (int i = 0; i < kNu; ++i) u_plant[i] += opt.input_noise * input_normal(input_rng);
       u_plant = u_plant.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     }
-    ekf.predict(log.u);
+    // Under kMeasured the previous input is held for the time until this input is ready
+    // (whole plant sub-steps, rounded up); the EKF predicts with the input averaged over the
+    // period.
+    const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const int n = plant.substeps();
+    const int held = opt.delay == DelayMode::kMeasured
+                         ? std::min(n, static_cast<int>(std::ceil(ready_s / dt * n)))
+                         : 0;
+    Input held_input = previous_input;
+    if (held > 0 && opt.input_noise > 0.0) {
+      for (int i = 0; i < kNu; ++i) held_input[i] += opt.input_noise * input_normal(input_rng);
+      held_input = held_input.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
+    }
+    ekf.predict(held > 0 ? Input((previous_input * held + log.u * (n - held)) / n) : log.u);
+    previous_input = log.u;
     log.step_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    log.deadline_miss = log.step_time_s > dt;
+    if (log.deadline_miss) ++out.deadline_misses;
     out.compute_total_s += log.step_time_s;
     out.steps.push_back(log);
-    plant.step(u_plant);
+    plant.step(held_input, held, u_plant);
   }
   if (out.max_consecutive_fallbacks >= 5)
     log::warning("the solver failed " + std::to_string(out.max_consecutive_fallbacks) +

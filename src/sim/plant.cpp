@@ -26,11 +26,12 @@ Plant::Plant(const State& x0, const Params& theta, double dt, int substeps)
   rec_.x.push_back(x0);
 }
 
-void Plant::step(const Input& u) {
+void Plant::step(const Input& held, int held_substeps, const Input& u) {
   const double h = dt_ / substeps_;
   for (int s = 0; s < substeps_; ++s) {
-    rec_.u.push_back(u);
-    x_ = discreteStep<double, double>(x_, u, theta_, h);
+    const Input& us = s < held_substeps ? held : u;
+    rec_.u.push_back(us);
+    x_ = discreteStep<double, double>(x_, us, theta_, h);
     // Times from integer counts, so they do not drift by accumulated rounding.
     t_ = (static_cast<double>(steps_) + static_cast<double>(s + 1) / substeps_) * dt_;
     rec_.t.push_back(t_);

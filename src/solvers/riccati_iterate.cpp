@@ -115,9 +115,13 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       finite = finite && s.F.allFinite() && s.J.allFinite();
     }
     if (s.m > 0) {
-      ocp.rowJacobian(k, s.w, s.c.data(), s.C);
-      if (hessian == HessianApproximation::kExact)
-        s.Hl.topLeftCorner<3, 3>() += ocp.rowHessian(k, s.w, s.y.data());
+      if (hessian == HessianApproximation::kExact) {
+        Eigen::Matrix3d Hp;
+        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.y.data(), &Hp);
+        s.Hl.topLeftCorner<3, 3>() += Hp;
+      } else {
+        ocp.rowJacobian(k, s.w, s.c.data(), s.C);
+      }
       finite = finite && s.c.head(s.m).allFinite() && s.C.topRows(s.m).allFinite();
     }
     finite = finite && s.grad.allFinite() && s.Hl.allFinite();

@@ -2,6 +2,8 @@
 
 namespace quadnav {
 
+// Products of these small fixed-size blocks are written with lazyProduct(): Eigen would send
+// 12×12 products through its cache-blocked GEMM kernel, several times slower at these sizes.
 int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta) {
   using MatX = Eigen::Matrix<double, kNx, kNx>;
   using MatVX = Eigen::Matrix<double, kNv, kNx>;
@@ -16,15 +18,15 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     const RiccatiStage& n = st[k + 1];
     const auto A = s.J.leftCols<kNx>();
     const auto B = s.J.rightCols<kNv>();
-    const Eigen::Matrix<double, kNx, kNv> PB = n.P * B;
-    const MatX PA = n.P * A;
+    const Eigen::Matrix<double, kNx, kNv> PB = n.P.lazyProduct(B);
+    const MatX PA = n.P.lazyProduct(A);
     MatV Rb = s.H.bottomRightCorner<kNv, kNv>().selfadjointView<Eigen::Lower>();
-    Rb.noalias() += B.transpose() * PB;
+    Rb.noalias() += B.transpose().lazyProduct(PB);
     Rb.diagonal().array() += delta;
     MatVX Sb = s.H.bottomLeftCorner<kNv, kNx>();
-    Sb.noalias() += B.transpose() * PA;
+    Sb.noalias() += B.transpose().lazyProduct(PA);
     MatX Qb = s.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
-    Qb.noalias() += A.transpose() * PA;
+    Qb.noalias() += A.transpose().lazyProduct(PA);
     Qb.diagonal().array() += delta;
     const State v = n.P * s.b + n.p;
     s.llt.compute(Rb);
@@ -32,7 +34,7 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     s.K = -s.llt.solve(Sb);
     s.d = -s.llt.solve(s.g.tail<kNv>() + B.transpose() * v);
     s.P = Qb;
-    s.P.noalias() += Sb.transpose() * s.K;
+    s.P.noalias() += Sb.transpose().lazyProduct(s.K);
     s.P = 0.5 * (s.P + s.P.transpose()).eval();
     s.p = s.g.head<kNx>() + A.transpose() * v + Sb.transpose() * s.d;
   }

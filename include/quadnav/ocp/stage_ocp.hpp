@@ -104,8 +104,10 @@ class StageOcp {
   void rowBounds(int k, double* lower, double* upper) const;
   /// c_k(w_k) into c (rows(k) entries).
   void rowValues(int k, const StageVector& w, double* c) const;
-  /// c_k(w_k) and its Jacobian (the first rows(k) rows of J are written).
-  void rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J) const;
+  /// c_k(w_k) and its Jacobian (the first rows(k) rows of J are written); with `y` and `Hp`,
+  /// also Hp = Σ_i y_i ∇²c_{k,i} (rowHessian) from the same obstacle evaluations.
+  void rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J,
+                   const double* y = nullptr, Eigen::Matrix3d* Hp = nullptr) const;
   /// Σ_i y_i ∇²c_{k,i}(w_k), which acts on the position only (obstacle rows).
   Eigen::Matrix3d rowHessian(int k, const StageVector& w, const double* y) const;
 

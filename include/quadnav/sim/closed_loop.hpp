@@ -11,6 +11,15 @@
 
 namespace quadnav {
 
+/// When the input computed from the measurement at t_j reaches the rotors.
+enum class DelayMode {
+  kNone,      ///< at t_j, the instant the state is measured (compute time ignored)
+  kSteps,     ///< at t_{j+d}: the controller predicts the state over the d steps from the inputs
+              ///< already sent, and solves for t_{j+d} (standard delay compensation)
+  kMeasured,  ///< after the step's measured compute time (the previous input held until then,
+              ///< quantised to the plant's sub-step): not deterministic
+};
+
 struct ClosedLoopOptions {
   NmpcOptions nmpc;
   EkfOptions ekf;
@@ -22,6 +31,8 @@ struct ClosedLoopOptions {
   /// otherwise the step falls back (shifted previous plan, or hover).
   double capped_violation_max = 1e-2;
   bool use_estimator = true;  ///< false: the NMPC gets the measurement and nominal θ
+  DelayMode delay = DelayMode::kNone;
+  int delay_steps = 1;  ///< d of DelayMode::kSteps (≥ 1)
 };
 
 /// One control step, as logged in steps.csv.
@@ -40,6 +51,7 @@ struct StepLog {
   bool fallback = false;
   bool measurement_rejected = false;
   int horizon = 0;
+  bool deadline_miss = false;  ///< step_time_s > T_s
 };
 
 struct FlightResult {
@@ -51,6 +63,7 @@ struct FlightResult {
   int fallbacks = 0;
   int capped_applied = 0;  ///< capped solves whose last iterate was applied
   int max_consecutive_fallbacks = 0;
+  int deadline_misses = 0;       ///< control steps whose compute exceeded T_s
   double compute_total_s = 0.0;  ///< all control computation (the planner is added by the caller)
 };
 

@@ -27,7 +27,10 @@ class Plant {
  public:
   Plant(const State& x0, const Params& theta, double dt, int substeps);
   /// Applies u for one control period and records every sub-step.
-  void step(const Input& u);
+  void step(const Input& u) { step(u, 0, u); }
+  /// Applies `held` for the first `held_substeps` sub-steps of the period, then u.
+  void step(const Input& held, int held_substeps, const Input& u);
+  int substeps() const { return substeps_; }
   const State& state() const { return x_; }
   double time() const { return t_; }
   const Params& params() const { return theta_; }
