@@ -123,9 +123,9 @@ expect 2 "bytes exceeds the limit of 100 bytes" -- "$Q" plan "$C/default.json" -
 expect 2 "exceeds the limit of 1000" -- "$Q" plan "$C/default.json" --max-grid-cells 1000 --out "$tmp/g.csv"
 [ -e "$tmp/g.csv" ] && { echo "FAIL: output written past the grid limit"; fail=1; }
 expect 2 "is a directory" -- "$Q" check "$C"
-expect 1 "exceeded its time limit of 0.3 s" -- "$Q" fly "$C/default.json" --time-limit 0.3 --out "$tmp/tl"
+expect 1 "exceeded its time limit of 0.05 s" -- "$Q" fly "$C/default.json" --time-limit 0.05 --out "$tmp/tl"
 [ -e "$tmp/tl/summary.json" ] && { echo "FAIL: a timed-out fly wrote summary.json"; fail=1; }
-expect 1 "timeout" -- "$Q" verify --runs 2 --obstacles 1 --jobs 2 --run-time-limit 0.3 --out "$tmp/to.jsonl"
+expect 1 "timeout" -- "$Q" verify --runs 2 --obstacles 1 --jobs 2 --run-time-limit 0.05 --out "$tmp/to.jsonl"
 grep -q '"timeout: the run exceeded its limit of 0.3 s' "$tmp/to.jsonl" || { echo "FAIL: verify timeout not in results"; fail=1; }
 # An infeasible course (target time far too short) ends with exit 1 and says what failed.
 python3 - "$C/default.json" "$tmp/rush.json" <<'PY'
