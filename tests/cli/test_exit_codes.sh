@@ -126,7 +126,7 @@ expect 2 "is a directory" -- "$Q" check "$C"
 expect 1 "exceeded its time limit of 0.05 s" -- "$Q" fly "$C/default.json" --time-limit 0.05 --out "$tmp/tl"
 [ -e "$tmp/tl/summary.json" ] && { echo "FAIL: a timed-out fly wrote summary.json"; fail=1; }
 expect 1 "timeout" -- "$Q" verify --runs 2 --obstacles 1 --jobs 2 --run-time-limit 0.05 --out "$tmp/to.jsonl"
-grep -q '"timeout: the run exceeded its limit of 0.3 s' "$tmp/to.jsonl" || { echo "FAIL: verify timeout not in results"; fail=1; }
+grep -q '"timeout: the run exceeded its limit of 0.05 s' "$tmp/to.jsonl" || { echo "FAIL: verify timeout not in results"; fail=1; }
 # An infeasible course (target time far too short) ends with exit 1 and says what failed.
 python3 - "$C/default.json" "$tmp/rush.json" <<'PY'
 import json, sys
