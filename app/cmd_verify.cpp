@@ -262,7 +262,11 @@ int runVerify(const VerifyArgs& a) {
   }
   const auto range = parseRange(a.obstacles, "--obstacles");
   (void)parseNoise(a.noise);
-  (void)ipoptSettings(a.control);
+  {  // the solver and controller options, validated before any run starts
+    ClosedLoopOptions checked;
+    applyControlOptions(a.control, checked);
+    (void)makeSolver(a.control);
+  }
   int shard = 0, shards = 1;
   if (!a.shard.empty()) {
     const auto slash = a.shard.find('/');

@@ -14,6 +14,8 @@ add_executable(quadnav_tests
   ocp/test_multiple_shooting_problem.cpp
   ocp/test_course_solves.cpp
   solvers/test_ipopt_solver.cpp
+  solvers/test_riccati_recursion.cpp
+  solvers/test_riccati_solver.cpp
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
   report/test_reports.cpp

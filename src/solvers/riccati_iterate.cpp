@@ -241,7 +241,8 @@ void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
                      : 0.0;
     }
     for (int i = 0; i < s.m; ++i) {
-      const double ds = s.C.row(i).dot(dw) + s.c[i] - s.s[i];
+      // (c − s) first: near the solution it is a few ulps of c, and σ = v/(s − bound) is huge.
+      const double ds = (s.c[i] - s.s[i]) + s.C.row(i).dot(dw);
       s.ds[i] = ds;
       double ynew = 0.0;
       s.dvl[i] = s.dvu[i] = 0.0;

@@ -1,6 +1,26 @@
 #include "quadnav/solvers/riccati_recursion.hpp"
 
+#include <algorithm>
+
 namespace quadnav {
+
+namespace {
+// Δv_k = K_k Δx_k + d_k, Δx_{k+1} = A_k Δx_k + B_k Δv_k + b_k, λ_k = P_k Δx_k + p_k.
+void forwardSweep(std::vector<RiccatiStage>& st, int N, const State& dx0) {
+  State dx = dx0;
+  for (int k = 0; k < N; ++k) {
+    RiccatiStage& s = st[k];
+    s.dw.head<kNx>() = dx;
+    s.dw.tail<kNv>() = s.K * dx + s.d;
+    s.lambda = s.P * dx + s.p;
+    dx = s.J * s.dw + s.b;
+  }
+  RiccatiStage& last = st[N];
+  last.dw.head<kNx>() = dx;
+  last.dw.tail<kNv>().setZero();
+  last.lambda = last.P * dx + last.p;
+}
+}  // namespace
 
 // Products of these small fixed-size blocks are written with lazyProduct(): Eigen would send
 // 12×12 products through its cache-blocked GEMM kernel, several times slower at these sizes.
@@ -38,19 +58,58 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     s.P = 0.5 * (s.P + s.P.transpose()).eval();
     s.p = s.g.head<kNx>() + A.transpose() * v + Sb.transpose() * s.d;
   }
-  // Forward sweep.
-  State dx = dx0;
-  for (int k = 0; k < N; ++k) {
-    RiccatiStage& s = st[k];
-    s.dw.head<kNx>() = dx;
-    s.dw.tail<kNv>() = s.K * dx + s.d;
-    s.lambda = s.P * dx + s.p;
-    dx = s.J * s.dw + s.b;
-  }
-  last.dw.head<kNx>() = dx;
-  last.dw.tail<kNv>().setZero();
-  last.lambda = last.P * dx + last.p;
+  forwardSweep(st, N, dx0);
   return -1;
+}
+
+void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0) {
+  // p_k = q_k + A_kᵀ v + K_kᵀ (r_k + B_kᵀ v), since S̄_k = −R̄_k K_k.
+  RiccatiStage& last = st[N];
+  last.p = last.g.head<kNx>();
+  for (int k = N - 1; k >= 0; --k) {
+    RiccatiStage& s = st[k];
+    const RiccatiStage& n = st[k + 1];
+    const auto A = s.J.leftCols<kNx>();
+    const auto B = s.J.rightCols<kNv>();
+    const State v = n.P * s.b + n.p;
+    const Eigen::Matrix<double, kNv, 1> rv = s.g.tail<kNv>() + B.transpose() * v;
+    s.d = -s.llt.solve(rv);
+    s.p = s.g.head<kNx>() + A.transpose() * v + s.K.transpose() * rv;
+  }
+  forwardSweep(st, N, dx0);
+}
+
+double riccatiRefine(std::vector<RiccatiStage>& st, std::vector<RiccatiStage>& scratch, int N,
+                     const State& dx0, double delta) {
+  // Residual of  (H_k + δI) Δw_k + g_k + [A_kᵀ λ_{k+1}; B_kᵀ λ_{k+1}] − [λ_k; 0] = 0,
+  // Δx_{k+1} − A_k Δx_k − B_k Δv_k − b_k = 0,  Δx_0 − dx0 = 0.
+  double worst = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const RiccatiStage& s = st[k];
+    RiccatiStage& r = scratch[k];
+    const StageMatrix Hs = s.H.selfadjointView<Eigen::Lower>();
+    r.g = Hs * s.dw + delta * s.dw + s.g;
+    r.g.head<kNx>() -= s.lambda;
+    if (k < N) {
+      r.g.noalias() += s.J.transpose() * st[k + 1].lambda;
+      r.b = s.J * s.dw + s.b - st[k + 1].dw.head<kNx>();
+      r.J = s.J;
+      worst = std::max(worst, r.b.cwiseAbs().maxCoeff());
+    } else {
+      r.g.tail<kNv>().setZero();
+    }
+    worst = std::max(worst, r.g.cwiseAbs().maxCoeff());
+    r.P = s.P;
+    r.K = s.K;
+    r.llt = s.llt;
+  }
+  // The correction solves the same system for the residual: by linearity dw + s(r) is exact.
+  riccatiResolve(scratch, N, dx0 - st[0].dw.head<kNx>());
+  for (int k = 0; k <= N; ++k) {
+    st[k].dw += scratch[k].dw;
+    st[k].lambda += scratch[k].lambda;
+  }
+  return worst;
 }
 
 }  // namespace quadnav

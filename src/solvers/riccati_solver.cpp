@@ -31,6 +31,7 @@ constexpr double kDeltaMax = 1e40;      // max_hessian_perturbation
 constexpr double kDeltaIncFirst = 100;  // perturb_inc_fact_first
 constexpr double kDeltaInc = 8;         // perturb_inc_fact
 constexpr double kDeltaDec = 1.0 / 3;   // perturb_dec_fact
+constexpr double kRefineBelowMu = 1e-6;
 
 struct FilterEntry {
   double theta, phi;
@@ -87,8 +88,8 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
 }
 
 struct RiccatiSolver::Workspace {
-  riccati::Iterate it;
-  std::vector<RiccatiStage> kkt;
+  riccati::Iterate it, backup;
+  std::vector<RiccatiStage> kkt, residual;
   std::vector<FilterEntry> filter;
 };
 
@@ -107,7 +108,10 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   Workspace& ws = *ws_;
   riccati::Iterate& it = ws.it;
   it.reserve(N, ocp.rowCapacity());
-  if (static_cast<int>(ws.kkt.size()) < N + 1) ws.kkt.resize(N + 1);
+  if (static_cast<int>(ws.kkt.size()) < N + 1) {
+    ws.kkt.resize(N + 1);
+    ws.residual.resize(N + 1);
+  }
   stats_ = {};
 
   const bool warm = request.warm_start && start.hasDuals();
@@ -194,6 +198,10 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       }
       delta_last = delta;
     }
+    // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
+    // one step of iterative refinement there, as IPOPT refines its steps. (At the default
+    // tolerances μ stays above this and the refinement changes nothing measurable.)
+    if (mu < kRefineBelowMu) riccatiRefine(ws.kkt, ws.residual, N, dx0, delta);
     it.recoverStep(mu, ws.kkt);
 
     // Filter line search (IPOPT's, without second-order corrections or restoration).
@@ -236,7 +244,23 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
         if (!accepted) alpha *= 0.5;
       }
     }
-    if (!accepted) return finish(SolveStatus::kFailure, "line_search_failed");
+    if (!accepted) {
+      // IPOPT's soft restoration: take the step to the boundary fraction if it reduces the
+      // primal-dual error of the barrier problem; otherwise give up on this point.
+      ws.backup = it;
+      it.accept(alpha_max, alpha_du, mu, ws.kkt);
+      const bool better =
+          it.evaluate(ocp, o.hessian) && it.errors(mu).scaledMu <= (1.0 - 1e-4) * e.scaledMu;
+      if (!better) {
+        it = ws.backup;
+        return finish(SolveStatus::kFailure, "line_search_failed");
+      }
+      ++stats_.soft_restorations;
+      ls = -ls;  // logged negative: a soft-restoration step
+      alpha_pr = alpha_max;
+      ws.filter.push_back({(1 - kGammaTheta) * theta, phi - kGammaPhi * theta});
+      continue;
+    }
     alpha_pr = alpha;
     it.accept(alpha, alpha_du, mu, ws.kkt);
     if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");

@@ -54,6 +54,13 @@ assert s["success"] is True
 PY
 expect 2 "no_such_option" -- "$Q" solve "$C/default.json" --solver ipopt --ipopt no_such_option=1 --out "$tmp/bad"
 expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --solver ipopt --ipopt tol --out "$tmp/bad"
+expect 2 "--solver: sqpx not in" -- "$Q" solve "$C/default.json" --solver sqpx
+expect 2 "unknown option 'toll'" -- "$Q" solve "$C/default.json" --riccati toll=1 --out "$tmp/bad"
+expect 2 "--ipopt applies to --solver ipopt" -- "$Q" solve "$C/default.json" --ipopt tol=1e-4
+expect 2 "--hessian gauss-newton applies to --solver riccati" -- "$Q" fly "$C/default.json" --solver ipopt --hessian gauss-newton --out "$tmp/bad"
+expect 2 "--delay 0: expected none, measured" -- "$Q" fly "$C/default.json" --delay 0 --out "$tmp/bad"
+expect 2 "--delay soon: expected none, measured" -- "$Q" verify --runs 1 --delay soon --out "$tmp/bad.jsonl"
+[ -e "$tmp/bad" ] || [ -e "$tmp/bad.jsonl" ] && { echo "FAIL: output written for a bad solver option"; fail=1; }
 [ -e "$tmp/bad" ] && { echo "FAIL: output written for bad options"; fail=1; }
 expect 1 "did not converge" -- "$Q" solve "$C/default.json" --max-iter 2
 expect 1 "no collision-free path" -- "$Q" solve "$tmp/blocked.json"

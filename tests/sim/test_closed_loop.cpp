@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
 
 namespace quadnav {
 namespace {
@@ -70,6 +74,93 @@ TEST(ClosedLoop, FliesTheDefaultCourseWithPerturbationAndNoise) {
   const double est = th[kThrustGain] / th[kMass];
   const double nom = c.vehicle.params[kThrustGain] / c.vehicle.params[kMass];
   EXPECT_LT(std::abs(est - truth), std::abs(nom - truth));
+}
+
+TEST(ClosedLoop, TheRiccatiSolverFliesTheDefaultCourseAsIpoptDoes) {
+  const Course c = course("default");
+  RiccatiSolver riccati;
+  const FlightResult r =
+      flyClosedLoop(c, perturbed(c, 11), guessFor(c), ClosedLoopOptions{}, riccati);
+  EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
+  EXPECT_EQ(r.fallbacks, 0);
+  ASSERT_TRUE(r.verdict.reached_at_s.has_value());
+  EXPECT_LE(*r.verdict.reached_at_s, c.timing.target_time);
+  int converged = 0;
+  for (const StepLog& l : r.steps) converged += l.status == SolveStatus::kSuccess;
+  EXPECT_GE(converged, 95);
+}
+
+TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {
+  const Course c = course("narrow10");
+  RiccatiSolver s1, s2;
+  ClosedLoopOptions o;
+  o.seed = 3;
+  const Params th = perturbed(c, 3);
+  const Trajectory g = guessFor(c);
+  const FlightResult a = flyClosedLoop(c, th, g, o, s1);
+  const FlightResult b = flyClosedLoop(c, th, g, o, s2);
+  ASSERT_EQ(a.plant.x.size(), b.plant.x.size());
+  for (std::size_t i = 0; i < a.plant.x.size(); ++i) ASSERT_EQ(a.plant.x[i], b.plant.x[i]) << i;
+}
+
+// With a one-step delay the input computed at step j is applied at step j + 1: the first step
+// applies hover, and step j+1 applies what the solve of step j planned for its own time.
+TEST(ClosedLoop, AOneStepDelayAppliesEachInputOneStepLater) {
+  const Course c = course("default");
+  RiccatiSolver solver;
+  ClosedLoopOptions o;
+  o.delay = DelayMode::kSteps;
+  o.delay_steps = 1;
+  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), guessFor(c), o, solver);
+  EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
+  EXPECT_EQ(r.steps[0].u, Input::Constant(hoverThrust(c.vehicle.params)));
+  EXPECT_EQ(r.steps[0].horizon, c.timing.totalSteps() - 1);  // solved for t_1
+  EXPECT_EQ(r.plant.u[0], r.steps[0].u);
+}
+
+// A solver that takes longer than T_s on chosen calls: those steps are deadline misses.
+class SlowSolver : public OcpSolver {
+ public:
+  explicit SlowSolver(std::vector<int> slow_at) : slow_at_(std::move(slow_at)) {}
+  std::string name() const override { return "slow"; }
+  SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
+                       const SolveRequest& req) override {
+    const int call = calls_++;
+    if (std::find(slow_at_.begin(), slow_at_.end(), call) != slow_at_.end())
+      std::this_thread::sleep_for(std::chrono::milliseconds(120));
+    return inner_.solveOcp(p, start, req);
+  }
+
+ private:
+  RiccatiSolver inner_;
+  std::vector<int> slow_at_;
+  int calls_ = 0;
+};
+
+TEST(ClosedLoop, StepsOverTheSampleTimeAreDeadlineMisses) {
+  const Course c = course("default");
+  SlowSolver solver({5, 50});
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+  EXPECT_TRUE(r.steps[5].deadline_miss);
+  EXPECT_TRUE(r.steps[50].deadline_miss);
+  EXPECT_GE(r.deadline_misses, 2);
+  EXPECT_EQ(r.deadline_misses,
+            static_cast<int>(std::count_if(r.steps.begin(), r.steps.end(),
+                                           [](const StepLog& l) { return l.deadline_miss; })));
+}
+
+// Under the measured delay the previous input is held for the compute time: a 120 ms step
+// holds it for the whole period.
+TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
+  const Course c = course("default");
+  SlowSolver solver({5});
+  ClosedLoopOptions o;
+  o.delay = DelayMode::kMeasured;
+  const FlightResult r = flyClosedLoop(c, c.vehicle.params, guessFor(c), o, solver);
+  const int n = o.plant_substeps;
+  for (int s = 0; s < n; ++s) EXPECT_EQ(r.plant.u[5 * n + s], r.steps[4].u) << s;
+  EXPECT_EQ(r.plant.u[6 * n + n - 1], r.steps[6].u);
 }
 
 TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {

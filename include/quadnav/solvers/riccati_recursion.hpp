@@ -35,4 +35,15 @@ struct RiccatiStage {
 /// KKT matrix does not have the inertia an interior point needs: raise δ), or −1 on success.
 int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta);
 
+/// Solves again with the factorisation of the last successful riccatiSolve (P_k, K_k and the
+/// Cholesky factors kept) for new g_k, b_k and dx0: the sweeps without the O(n³) work.
+void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0);
+
+/// One step of iterative refinement: the residual of the KKT system (with `delta`) at the
+/// current solution is solved for with riccatiResolve and the correction added. Uses
+/// `scratch` (same size as st) for the residual system. Returns the residual's max-norm before
+/// the correction.
+double riccatiRefine(std::vector<RiccatiStage>& st, std::vector<RiccatiStage>& scratch, int N,
+                     const State& dx0, double delta);
+
 }  // namespace quadnav

@@ -40,6 +40,7 @@ void setRiccatiOption(RiccatiOptions& options, const std::string& text);
 struct RiccatiStatistics {
   int inertia_corrections = 0;  ///< Riccati sweeps redone with a larger regularisation
   int line_search_trials = 0;
+  int soft_restorations = 0;  ///< steps taken because they reduced the KKT error (no line search)
   double final_mu = 0.0;
 };
 

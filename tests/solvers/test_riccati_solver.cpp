@@ -1,0 +1,163 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/open_loop.hpp"
+#include "quadnav/ocp/solution_check.hpp"
+#include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
+
+namespace quadnav {
+namespace {
+
+Course course(const std::string& name) {
+  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
+}
+
+Trajectory astarGuess(const Course& c) {
+  const PlanResult plan = planCourse(c, PlannerOptions{});
+  EXPECT_TRUE(plan.solved());
+  return courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
+}
+
+RiccatiOptions tight() {
+  RiccatiOptions o;
+  for (const char* kv : {"tol=1e-8", "constr_viol_tol=1e-8", "dual_inf_tol=1e-8",
+                         "compl_inf_tol=1e-8", "acceptable_iter=0"})
+    setRiccatiOption(o, kv);
+  return o;
+}
+
+IpoptSettings tightIpopt() {
+  IpoptSettings s = defaultIpoptSettings();
+  for (const char* k : {"tol", "constr_viol_tol", "dual_inf_tol", "compl_inf_tol"})
+    s.options.push_back({k, "1e-8"});
+  s.options.push_back({"acceptable_iter", "0"});
+  return s;
+}
+
+// Every bundled course, default options and exact Hessian: converged, and the plan holds when
+// re-simulated densely (the same check as the IPOPT backend's).
+class RiccatiCourse : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulation) {
+  const Course c = course(GetParam());
+  RiccatiSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree() << ", terminal "
+                        << chk.terminal_ok;
+}
+
+INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
+                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
+
+// At tight tolerances both solvers reach the same optimum (rotated, where they stop in
+// different local optima, is documented in docs/ocp.md and left out).
+class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
+  const Course c = course(GetParam());
+  const Trajectory g = astarGuess(c);
+  RiccatiSolver riccati(tight());
+  IpoptSolver ipopt(tightIpopt());
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, riccati, 1000);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, ipopt, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  ASSERT_EQ(b.result.status, SolveStatus::kSuccess) << b.result.solver_status;
+  EXPECT_NEAR(a.result.objective, b.result.objective, 1e-4 * std::abs(b.result.objective));
+  EXPECT_LT(a.result.max_constraint_violation, 1e-7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt, ::testing::Values("default", "narrow10"));
+
+TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
+  const Course c = course("narrow10");
+  const Trajectory g = astarGuess(c);
+  RiccatiOptions gn = tight();
+  gn.hessian = HessianApproximation::kGaussNewton;
+  RiccatiSolver exact(tight()), approx(gn);
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, exact, 1000);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, approx, 1000);
+  ASSERT_TRUE(a.result.converged() && b.result.converged()) << b.result.solver_status;
+  EXPECT_NEAR(a.result.objective, b.result.objective, 1e-4 * std::abs(a.result.objective));
+  EXPECT_GT(b.result.iterations, a.result.iterations);  // linear, not quadratic, convergence
+}
+
+TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
+  const Course c = course("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = p.pack(astarGuess(c));
+  RiccatiSolver solver;
+  const SolveResult cold = solver.solveOcp(p, start, SolveRequest{200, false});
+  ASSERT_TRUE(cold.converged());
+  const SolveResult warm = solver.solveOcp(p, cold.solution, SolveRequest{200, true});
+  ASSERT_TRUE(warm.converged()) << warm.solver_status;
+  EXPECT_LE(warm.iterations, 3);
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-3 * cold.objective);
+}
+
+TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
+  const Course c = course("narrow10");
+  RiccatiSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 5);
+  EXPECT_EQ(s.result.status, SolveStatus::kIterationCap);
+  EXPECT_EQ(s.result.iterations, 5);
+  EXPECT_TRUE(s.result.solution.z.allFinite());
+  EXPECT_EQ(s.trajectory.intervals(), c.timing.totalSteps());
+}
+
+TEST(RiccatiSolver, NonFiniteModelIsAFailureNotACrash) {
+  const Course c = course("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  Params th = c.vehicle.params;
+  th[kMass] = std::nan("");
+  p.configure(20, 0.0, c.start.state(), th);
+  PrimalDual start;
+  start.z = p.pack(astarGuess(c));
+  RiccatiSolver solver;
+  const SolveResult r = solver.solveOcp(p, start, SolveRequest{20, false});
+  EXPECT_EQ(r.status, SolveStatus::kFailure);
+  EXPECT_EQ(r.solver_status, "invalid_number");
+}
+
+TEST(RiccatiSolver, SolvesAreRepeatableBitForBit) {
+  const Course c = course("flyover");
+  const Trajectory g = astarGuess(c);
+  RiccatiSolver s1, s2;
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, s1, 200);
+  solveOpenLoop(c, OcpOptions{}, g, s2, 3);  // a different history in the same workspace
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, s2, 200);
+  EXPECT_EQ(a.result.iterations, b.result.iterations);
+  EXPECT_EQ(a.result.solution.z, b.result.solution.z);
+}
+
+TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
+  RiccatiOptions o;
+  setRiccatiOption(o, "tol=1e-6");
+  EXPECT_EQ(o.tol, 1e-6);
+  setRiccatiOption(o, "acceptable_iter=0");
+  EXPECT_EQ(o.acceptable_iter, 0);
+  auto message = [&](const std::string& kv) {
+    try {
+      setRiccatiOption(o, kv);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("toll=1").find("unknown option 'toll'"), std::string::npos);
+  EXPECT_NE(message("tol=-1").find("tol=-1: must be a number > 0"), std::string::npos);
+  EXPECT_NE(message("tol=abc").find("must be a number"), std::string::npos);
+  EXPECT_NE(message("tol").find("expected key=value"), std::string::npos);
+  EXPECT_NE(message("acceptable_iter=1.5").find("integer"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quadnav
