@@ -1,5 +1,5 @@
 // Multiple-shooting problem and IPOPT solves (one core).
-// Run: build/bench/bench_ocp --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Run: build/bench/bench_ocp --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -14,6 +14,7 @@
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
 
 namespace {
 
@@ -135,49 +136,54 @@ BENCHMARK(BM_ProblemEvaluation)
     ->Args({100, 40})
     ->Unit(benchmark::kMillisecond);
 
-// Time per IPOPT iteration: 10 iterations from the straight-line guess.
-void BM_IpoptIteration(benchmark::State& state) {
+// Time per iteration: 10 iterations from the straight-line guess, for each solver
+// (range(2): 0 IPOPT, 1 Riccati). The same problems, N intervals and K obstacles.
+void BM_SolverIteration(benchmark::State& state) {
   ProblemFixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  IpoptSolver solver;
+  IpoptSolver ipopt;
+  RiccatiSolver riccati;
+  OcpSolver& solver = state.range(2) == 0 ? static_cast<OcpSolver&>(ipopt) : riccati;
   PrimalDual start;
   start.z = f.z;
   int iterations = 0;
   double seconds = 0.0;
   for (auto _ : state) {
-    const SolveResult r = solver.solve(*f.problem, start, SolveRequest{10, false});
+    const SolveResult r = solver.solveOcp(*f.problem, start, SolveRequest{10, false});
     iterations += r.iterations;
     seconds += r.solve_time_s;
   }
+  state.SetLabel(solver.name());
   state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, iterations);
   state.counters["variables"] = f.problem->dimensions().variables;
 }
-BENCHMARK(BM_IpoptIteration)
-    ->Apply(stats)
-    ->Args({25, 4})
-    ->Args({50, 4})
-    ->Args({100, 4})
-    ->Args({200, 4})
-    ->Args({100, 0})
-    ->Args({100, 5})
-    ->Args({100, 10})
-    ->Args({100, 20})
-    ->Args({100, 40})
-    ->Unit(benchmark::kMillisecond);
+void solverIterationArgs(benchmark::internal::Benchmark* b) {
+  for (int solver : {0, 1}) {
+    for (int N : {25, 50, 100, 200}) b->Args({N, 4, solver});
+    for (int K : {0, 5, 10, 20, 40}) b->Args({100, K, solver});
+  }
+}
+BENCHMARK(BM_SolverIteration)->Apply(stats)->Apply(solverIterationArgs)->Unit(benchmark::kMillisecond);
 
-// The cold solve of `quadnav solve` on each bundled course from its A* guess.
+// The cold solve of `quadnav solve` on each bundled course from its A* guess, for each solver
+// (range(1): 0 IPOPT, 1 Riccati).
 void BM_ColdSolve(benchmark::State& state) {
   static const char* const names[] = {"default", "rotated", "flyover", "narrow10", "maze"};
   const Course c = course(names[state.range(0)]);
   const PlanResult plan = planCourse(c, PlannerOptions{});
   const Trajectory guess = courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
-  IpoptSolver solver;
+  IpoptSolver ipopt;
+  RiccatiSolver riccati;
+  OcpSolver& solver = state.range(1) == 0 ? static_cast<OcpSolver&>(ipopt) : riccati;
   SolveResult r;
   for (auto _ : state) r = solveOpenLoop(c, OcpOptions{}, guess, solver, 200).result;
-  state.SetLabel(names[state.range(0)]);
+  state.SetLabel(std::string(names[state.range(0)]) + " " + solver.name());
   state.counters["iterations"] = r.iterations;
   state.counters["converged"] = r.converged();
 }
-BENCHMARK(BM_ColdSolve)->Apply(stats)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ColdSolve)
+    ->Apply(stats)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 4, 1), {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -31,6 +31,19 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
   step.warm = req.warm_start && start.hasDuals();
   step.result = solver_.solveOcp(problem_, start, req);
+  if (step.warm && opt_.cold_retry && !step.result.converged()) {
+    // A warm start at a small barrier parameter can stall far from the new optimum (after a
+    // large change of θ̂, say): solve once more from the same primal point, cold.
+    PrimalDual primal{start.z, {}, {}, {}};
+    SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{req.max_iterations, false});
+    retry.solve_time_s += step.result.solve_time_s;
+    retry.iterations += step.result.iterations;
+    if (retry.converged() || retry.max_constraint_violation < step.result.max_constraint_violation)
+      step.result = retry;
+    else
+      step.result.solve_time_s = retry.solve_time_s, step.result.iterations = retry.iterations;
+    step.retried = true;
+  }
   step.plan = problem_.unpack(step.result.solution.z);
   // Keep the returned point (the last iterate when capped) to warm start the next step, unless
   // it is unusable; then the next step shifts the last usable one again.

@@ -22,14 +22,18 @@ struct NmpcOptions {
   int cold_max_iterations = 45;
   int warm_max_iterations = 20;
   bool warm_start = true;  ///< shift the previous primal and dual solution
+  /// When a warm-started solve does not converge, solve again cold from the same primal point
+  /// (within the same warm iteration cap); the step's time and iterations count both.
+  bool cold_retry = true;
 };
 
 /// One NMPC solve: the solver's answer and the plan it gives.
 struct NmpcStep {
-  SolveResult result;  ///< status, iterations, time, objective, violation
-  Trajectory plan;     ///< predicted states and inputs from the returned point
-  int horizon = 0;     ///< intervals of this solve
-  bool warm = false;   ///< whether it was warm started
+  SolveResult result;    ///< status, iterations, time, objective, violation
+  Trajectory plan;       ///< predicted states and inputs from the returned point
+  int horizon = 0;       ///< intervals of this solve
+  bool warm = false;     ///< whether it was warm started
+  bool retried = false;  ///< whether a failed warm solve was retried cold
 };
 
 class Nmpc {
