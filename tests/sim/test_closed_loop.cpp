@@ -34,8 +34,9 @@ class FailingSolver : public OcpSolver {
   std::string name() const override { return "failing-ipopt"; }
   SolveResult solveOcp(const MultipleShootingProblem& nlp, const PrimalDual& start,
                        const SolveRequest& req) override {
-    const int call = calls_++;
-    if (std::find(fail_at_.begin(), fail_at_.end(), call) == fail_at_.end())
+    // The control step from the problem's start time, so a retried solve fails too.
+    const int step = static_cast<int>(std::lround(nlp.t0() / nlp.sampleTime()));
+    if (std::find(fail_at_.begin(), fail_at_.end(), step) == fail_at_.end())
       return inner_.solve(nlp, start, req);
     SolveResult r;
     r.status = how_;
@@ -51,7 +52,6 @@ class FailingSolver : public OcpSolver {
   std::vector<int> fail_at_;
   SolveStatus how_;
   bool nan_;
-  int calls_ = 0;
 };
 
 TEST(ClosedLoop, FliesTheDefaultCourseWithPerturbationAndNoise) {
