@@ -5,16 +5,18 @@ set -euo pipefail
 Q=${1:-build/quadnav}
 D=${2:-build/results}
 mkdir -p "$D"
+# Sections 1-3 were measured with IPOPT (the default solver then); --solver ipopt keeps them
+# reproducible. Section 5 compares the solvers.
 echo "== 1. Section IX: 200 random courses, 1-10 obstacles, 20 % perturbation, default noise, A* guess"
-"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --out "$D/astar.jsonl" 2>/dev/null || true
+"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --solver ipopt --out "$D/astar.jsonl" 2>/dev/null || true
 echo "== 2. Section VI: the same courses and flights with the straight-line guess"
-"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --guess straight --out "$D/straight.jsonl" 2>/dev/null || true
+"$Q" verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 2026 --guess straight --solver ipopt --out "$D/straight.jsonl" 2>/dev/null || true
 echo "== 3. Table I: control effort with and without the effort term (seed 1, 20 % perturbation)"
 echo "| course | effort weight | success | effort [N^2] | mean total thrust [N] | max total thrust [N] |"
 echo "|---|---|---|---|---|---|"
 for c in default flyover narrow10; do
   for w in 1000 0; do
-    "$Q" fly "courses/$c.json" --perturb 0.2 --seed 1 --effort-weight "$w" --out "$D/t1-$c-$w" >/dev/null 2>&1 || true
+    "$Q" fly "courses/$c.json" --perturb 0.2 --seed 1 --effort-weight "$w" --solver ipopt --out "$D/t1-$c-$w" >/dev/null 2>&1 || true
     python3 - "$D/t1-$c-$w" "$c" "$w" <<'PY'
 import csv, json, sys
 d, c, w = sys.argv[1:]
@@ -29,4 +31,11 @@ echo "== 4. Table III: compute per course (closed loop, default course, seeds 1-
 bench/bench_closed_loop.sh "$Q" 1 2 3 4 5
 for h in exact limited-memory; do
   printf "%s: " "$h"; "$Q" solve courses/default.json --solver ipopt --ipopt hessian_approximation=$h | head -1
+done
+echo "== 5. The solvers side by side: 200 random courses, 1-10 obstacles, 20 % perturbation (seed 1)"
+for cfg in "ipopt none 1-10" "riccati none 1-10" "riccati 1 1-10" "riccati none 15-25"; do
+  set -- $cfg
+  echo "-- --solver $1 --delay $2 --obstacles $3"
+  "$Q" verify --runs 200 --obstacles "$3" --perturb 0.2 --seed 1 --solver "$1" --delay "$2" \
+    --out "$D/solvers-$1-$2-$3.jsonl" 2>/dev/null || true
 done

@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format)
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format python3-jsonschema)
 for arg in "$@"; do
   case "$arg" in
     --browser) pkgs+=(chromium) ;;

@@ -38,6 +38,12 @@ add_test(NAME cli_mutated_courses
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mutated_courses.py
           $<TARGET_FILE:quadnav> ${PROJECT_SOURCE_DIR}/courses 300)
 
+# The course format's JSON Schema (docs/spec/course.schema.json) against bundled, generated and
+# broken courses.
+add_test(NAME course_schema
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_course_schema.py
+          $<TARGET_FILE:quadnav> ${PROJECT_SOURCE_DIR})
+
 # Formatting (STYLE.md): clang-format, Google base style, 100 columns.
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)
