@@ -4,6 +4,10 @@ project(quadnav VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The libraries are static; position-independent so that shared modules can link them.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -71,14 +75,19 @@ add_library(quadnav_core
   src/sim/closed_loop.cpp
   src/sim/identification.cpp
 )
-target_include_directories(quadnav_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(quadnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(quadnav_core PRIVATE ${QUADNAV_WARNINGS})
+set_target_properties(quadnav_core PROPERTIES EXPORT_NAME quadnav)
+add_library(quadnav::quadnav ALIAS quadnav_core)
 
 # The IPOPT backend, its own target (the core library does not depend on IPOPT).
 add_library(quadnav_ipopt src/solvers/ipopt_solver.cpp)
 target_link_libraries(quadnav_ipopt PUBLIC quadnav_core PRIVATE PkgConfig::IPOPT)
 target_compile_options(quadnav_ipopt PRIVATE ${QUADNAV_WARNINGS})
+set_target_properties(quadnav_ipopt PROPERTIES EXPORT_NAME ipopt)
+add_library(quadnav::ipopt ALIAS quadnav_ipopt)
 
 add_executable(quadnav
   app/main.cpp
@@ -112,12 +121,32 @@ if(EXISTS ${QUADNAV_PLOTLY})
     DEPENDS ${QUADNAV_ASSETS}
     COMMENT "Staging report assets in share/quadnav")
   add_custom_target(quadnav_assets ALL DEPENDS ${QUADNAV_STAGED})
-  install(FILES ${QUADNAV_ASSETS} DESTINATION share/quadnav)
+  install(FILES ${QUADNAV_ASSETS} DESTINATION ${CMAKE_INSTALL_DATADIR}/quadnav)
 else()
   message(WARNING "plotly.js not found (${QUADNAV_PLOTLY}): run scripts/setup.sh (npm ci in "
                   "web/); quadnav will fly but write no report")
 endif()
-install(TARGETS quadnav RUNTIME DESTINATION bin)
+install(TARGETS quadnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The installed package: headers, libraries, CMake config (find_package(quadnav): targets
+# quadnav::quadnav, and quadnav::ipopt as the component "ipopt") and pkg-config files.
+install(TARGETS quadnav_core quadnav_ipopt EXPORT quadnavTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/quadnav DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(QUADNAV_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/quadnav)
+install(EXPORT quadnavTargets NAMESPACE quadnav:: DESTINATION ${QUADNAV_CMAKE_DIR})
+configure_package_config_file(cmake/quadnavConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/quadnavConfig.cmake INSTALL_DESTINATION ${QUADNAV_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/quadnavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/quadnavConfig.cmake
+              ${PROJECT_BINARY_DIR}/quadnavConfigVersion.cmake DESTINATION ${QUADNAV_CMAKE_DIR})
+file(RELATIVE_PATH QUADNAV_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+foreach(pc quadnav quadnav-ipopt)
+  configure_file(cmake/${pc}.pc.in ${PROJECT_BINARY_DIR}/${pc}.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endforeach()
 
 if(QUADNAV_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,9 @@ SAN_BUILD ?= build-sanitize
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 
-.PHONY: run test test-sanitize fuzz setup setup-browser setup-fuzz build bench clean
+PREFIX ?= /usr/local
+
+.PHONY: run test test-sanitize fuzz setup setup-browser setup-fuzz build bench install clean
 
 run: build
 	./$(BUILD)/quadnav fly courses/default.json --perturb 0.2 --seed 1 --out $(BUILD)/run
@@ -49,6 +51,10 @@ bench: setup
 	./$(BUILD)/bench/bench_planner
 	./$(BUILD)/bench/bench_ocp
 	bench/bench_closed_loop.sh $(BUILD)/quadnav
+
+# Headers, libraries, the program, report assets, CMake package and pkg-config files into PREFIX.
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 clean:
 	rm -rf $(BUILD)

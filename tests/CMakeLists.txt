@@ -38,6 +38,13 @@ add_test(NAME cli_mutated_courses
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mutated_courses.py
           $<TARGET_FILE:quadnav> ${PROJECT_SOURCE_DIR}/courses 300)
 
+# `cmake --install` into a temporary prefix, then a CMake consumer (examples/cmake-consumer) and a
+# pkg-config consumer built against it and run.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND} -E env BUILD=${PROJECT_BINARY_DIR} SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_install.sh)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+
 # The course format's JSON Schema (docs/spec/course.schema.json) against bundled, generated and
 # broken courses.
 add_test(NAME course_schema
