@@ -73,6 +73,7 @@ add_library(quadnav_core
   src/sim/plant.cpp
   src/sim/flight_check.cpp
   src/sim/closed_loop.cpp
+  src/sim/flight_files.cpp
   src/sim/identification.cpp
 )
 target_include_directories(quadnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

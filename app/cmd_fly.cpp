@@ -18,6 +18,7 @@
 #include "quadnav/report/files.hpp"
 #include "quadnav/report/flight_report.hpp"
 #include "quadnav/sim/closed_loop.hpp"
+#include "quadnav/sim/flight_files.hpp"
 #include "quadnav/sim/identification.hpp"
 
 namespace quadnav::app {
@@ -46,35 +47,6 @@ std::string defaultCoursePath() {
     if (std::filesystem::exists(p)) return p.string();
   }
   return std::string(QUADNAV_SOURCE_DIR) + "/courses/default.json";
-}
-
-std::string stepsCsv(const FlightResult& r) {
-  std::string s = "t";
-  for (const char* pre : {"y_", "est_"})
-    for (const auto& n : kStateNames) s += "," + std::string(pre) + std::string(n);
-  for (const auto& n : kParamNames) s += ",th_" + std::string(n);
-  s += ",u1,u2,u3,u4,status,iterations,solve_time_s,fallback";
-  for (const auto& n : kParamNames) s += ",sd_" + std::string(n);
-  s += ",horizon,solver_status,step_time_s,deadline_miss\n";
-  for (const StepLog& l : r.steps) {
-    s += formatNumber(l.t);
-    for (int i = 0; i < kNx; ++i) s += "," + formatNumber(l.y[i]);
-    for (int i = 0; i < kNx; ++i) s += "," + formatNumber(l.x_est[i]);
-    for (int i = 0; i < kNtheta; ++i) s += "," + formatNumber(l.th_est[i]);
-    for (int i = 0; i < kNu; ++i) s += "," + formatNumber(l.u[i]);
-    s += "," + std::string(toString(l.status)) + "," + std::to_string(l.iterations) + "," +
-         formatNumber(l.solve_time_s) + "," + (l.fallback ? "1" : "0");
-    for (int i = 0; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
-    s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," +
-         formatNumber(l.step_time_s) + "," + (l.deadline_miss ? "1" : "0") + "\n";
-  }
-  return s;
-}
-
-nlohmann::json paramsJson(const Params& p) {
-  nlohmann::json j = nlohmann::json::object();
-  for (int i = 0; i < kNtheta; ++i) j[std::string(kParamNames[i])] = p[i];
-  return j;
 }
 
 int runFly(FlyArgs a) {
@@ -112,10 +84,25 @@ int runFly(FlyArgs a) {
   const double plan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
-  const double total_s = plan_s + r.compute_total_s;
-
-  std::vector<double> step_times;
-  for (const auto& s : r.steps) step_times.push_back(s.step_time_s);
+  FlightSetup setup;
+  setup.course_file = a.course;
+  setup.perturb = a.perturb;
+  setup.seed = a.seed;
+  setup.noise = a.noise;
+  setup.input_noise = a.input_noise;
+  setup.planner_s = plan_s;
+  setup.plant_substeps = opt.plant_substeps;
+  setup.control = {{"solver", a.control.solver},
+                   {"hessian", a.control.solver == "riccati" ? nlohmann::json(a.control.hessian)
+                                                             : nlohmann::json(nullptr)},
+                   {"delay", a.control.delay},
+                   {"deterministic", opt.delay != DelayMode::kMeasured},
+                   {"terminal_margin_steps", a.control.terminal_margin},
+                   {"guess", a.control.guess},
+                   {"horizon", a.control.horizon},
+                   {"estimator", !a.no_estimator}};
+  const nlohmann::json summary = flightSummary(c, r, setup);
+  const nlohmann::json& cs = summary["compute"];
   const FlightVerdict& v = r.verdict;
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
 
@@ -138,8 +125,9 @@ int runFly(FlyArgs a) {
   std::printf(
       "compute  total %.3f s (A* %.3f s), per step median %.1f ms, p99 %.1f ms, max %.1f ms; "
       "fallbacks %d, capped iterates applied %d\n",
-      total_s, plan_s, 1e3 * percentile(step_times, 0.5), 1e3 * percentile(step_times, 0.99),
-      1e3 * percentile(step_times, 1.0), r.fallbacks, r.capped_applied);
+      cs["total_s"].get<double>(), plan_s, 1e3 * cs["step_median_s"].get<double>(),
+      1e3 * cs["step_p99_s"].get<double>(), 1e3 * cs["step_max_s"].get<double>(), r.fallbacks,
+      r.capped_applied);
   std::printf("solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
               a.control.solver.c_str(),
               a.control.solver == "riccati" ? (", " + a.control.hessian + " Hessian").c_str() : "",
@@ -151,89 +139,22 @@ int runFly(FlyArgs a) {
   for (int i = 0; i < kNtheta; ++i)
     std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(),
                 truth[i], th_hat[i], 100.0 * (th_hat[i] / truth[i] - 1.0));
-  // Identification judged by what matters: combinations that enter f, and prediction error
-  // on the true trajectory at the control steps.
-  const auto comb_true = identifiableCombinations(truth),
-             comb_hat = identifiableCombinations(th_hat),
-             comb_nom = identifiableCombinations(c.vehicle.params);
-  nlohmann::json ident = nlohmann::json::object();
   std::printf("identifiable combinations     true    estimated  (nominal error)\n");
-  for (std::size_t i = 0; i < comb_true.size(); ++i) {
-    std::printf("         %-26s %10.5g %+7.2f%%  (%+7.2f%%)\n",
-                std::string(kIdentifiableNames[i]).c_str(), comb_true[i],
-                100.0 * (comb_hat[i] / comb_true[i] - 1.0),
-                100.0 * (comb_nom[i] / comb_true[i] - 1.0));
-    ident[std::string(kIdentifiableNames[i])] = {
-        {"true", comb_true[i]}, {"estimated", comb_hat[i]}, {"nominal", comb_nom[i]}};
+  for (const auto& name : kIdentifiableNames) {
+    const nlohmann::json& e = summary["identifiable"][std::string(name)];
+    const double t = e["true"].get<double>();
+    std::printf("         %-26s %10.5g %+7.2f%%  (%+7.2f%%)\n", std::string(name).c_str(), t,
+                100.0 * (e["estimated"].get<double>() / t - 1.0),
+                100.0 * (e["nominal"].get<double>() / t - 1.0));
   }
-  std::vector<State> xs;
-  std::vector<Input> us;
-  for (std::size_t k = 0; k < r.steps.size(); ++k) {
-    xs.push_back(r.plant.x[k * opt.plant_substeps]);
-    us.push_back(r.plant.u[k * opt.plant_substeps]);
-  }
-  xs.push_back(r.plant.x.back());
-  const int one_second = std::max(1, static_cast<int>(std::lround(1.0 / c.timing.sample_time)));
-  const double e1h = predictionError(xs, us, th_hat, c.timing.sample_time, 1),
-               e1n = predictionError(xs, us, c.vehicle.params, c.timing.sample_time, 1),
-               e10h = predictionError(xs, us, th_hat, c.timing.sample_time, one_second),
-               e10n = predictionError(xs, us, c.vehicle.params, c.timing.sample_time, one_second);
+  const nlohmann::json& pe = summary["prediction_error"];
   std::printf(
       "prediction error with estimated / nominal parameters: one step %.3g / %.3g, 1 s %.3g / "
       "%.3g\n",
-      e1h, e1n, e10h, e10n);
+      pe["one_step"]["estimated"].get<double>(), pe["one_step"]["nominal"].get<double>(),
+      pe["one_second"]["estimated"].get<double>(), pe["one_second"]["nominal"].get<double>());
 
   // Files.
-  nlohmann::json failures = nlohmann::json::array();
-  for (const auto& f : v.failures) failures.push_back(f);
-  nlohmann::json summary{
-      {"success", v.success},
-      {"failures", failures},
-      {"reached_at_s", v.reached_at_s ? nlohmann::json(*v.reached_at_s) : nlohmann::json(nullptr)},
-      {"min_clearance_m", v.clearance.min_clearance},
-      {"min_obstacle_clearance_m", c.obstacles.empty()
-                                       ? nlohmann::json(nullptr)
-                                       : nlohmann::json(v.clearance.min_obstacle_clearance)},
-      {"min_wall_clearance_m", v.clearance.min_wall_clearance},
-      {"max_target_error_m", v.max_target_error},
-      {"effort", v.effort},
-      {"max_total_thrust", v.max_total_thrust},
-      {"total_thrust_limit", c.vehicle.limits.total_thrust_max},
-      {"total_thrust_excess", v.total_thrust_excess},
-      {"total_thrust_limit_steps", v.thrust_limit_steps},
-      {"compute",
-       {{"total_s", total_s},
-        {"planner_s", plan_s},
-        {"step_median_s", percentile(step_times, 0.5)},
-        {"step_p99_s", percentile(step_times, 0.99)},
-        {"step_max_s", percentile(step_times, 1.0)},
-        {"fallbacks", r.fallbacks},
-        {"deadline_misses", r.deadline_misses},
-        {"max_consecutive_fallbacks", r.max_consecutive_fallbacks},
-        {"capped_iterates_applied", r.capped_applied}}},
-      {"params_true", paramsJson(truth)},
-      {"params_estimated", paramsJson(th_hat)},
-      {"identifiable", ident},
-      {"prediction_error",
-       {{"one_step", {{"estimated", e1h}, {"nominal", e1n}}},
-        {"one_second", {{"estimated", e10h}, {"nominal", e10n}}}}},
-      {"control",
-       {{"solver", a.control.solver},
-        {"hessian", a.control.solver == "riccati" ? nlohmann::json(a.control.hessian)
-                                                  : nlohmann::json(nullptr)},
-        {"delay", a.control.delay},
-        {"deterministic", opt.delay != DelayMode::kMeasured},
-        {"terminal_margin_steps", a.control.terminal_margin},
-        {"guess", a.control.guess},
-        {"horizon", a.control.horizon},
-        {"estimator", !a.no_estimator}}},
-      {"seed", a.seed},
-      {"perturb", a.perturb >= 0 ? nlohmann::json(a.perturb) : nlohmann::json(nullptr)},
-      {"noise", a.noise},
-      {"input_noise", a.input_noise},
-      {"course", c.name},
-      {"course_file", a.course},
-      {"steps", r.steps.size()}};
   std::vector<double> tp(r.first_plan.x.size());
   for (std::size_t k = 0; k < tp.size(); ++k) tp[k] = k * r.first_plan.dt;
   writeFileAtomic(a.out + "/plant.csv", stateInputCsv(r.plant.t, r.plant.x, r.plant.u));

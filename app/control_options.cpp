@@ -193,13 +193,4 @@ Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::
   return perturbParams(c.vehicle.params, perturb, rng, perturb_gravity);
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
 }  // namespace quadnav::app

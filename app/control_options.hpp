@@ -8,6 +8,7 @@
 #include "quadnav/ocp/nmpc.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/sim/closed_loop.hpp"
+#include "quadnav/sim/flight_files.hpp"
 #include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
@@ -62,8 +63,5 @@ MeasurementNoise parseNoise(const std::string& text);
 /// spec/model.md's perturbation of its vehicle drawn from `seed` (its own random stream, so the
 /// same seed gives the same vehicle whatever the noise settings).
 Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed);
-
-/// The q-quantile (0..1) by linear interpolation; 0 for an empty sample.
-double percentile(std::vector<double> v, double q);
 
 }  // namespace quadnav::app
