@@ -66,37 +66,13 @@ int runSolve(const SolveArgs& a) {
   if (!a.out.empty()) {
     std::vector<double> t(sol.x.size());
     for (std::size_t k = 0; k < t.size(); ++k) t[k] = k * sol.dt;
-    nlohmann::json s{{"status", std::string(toString(r.status))},
-                     {"success", success},
-                     {"iterations", r.iterations},
-                     {"solve_time_s", r.solve_time_s},
-                     {"objective", r.objective},
-                     {"max_constraint_violation", r.max_constraint_violation},
-                     {"solver", a.control.solver},
-                     {"hessian", a.control.hessian},
-                     {"solver_status", r.solver_status},
-                     {"course", c.name},
-                     {"horizon", N},
-                     {"variables", ol.dimensions.variables},
-                     {"constraints", ol.dimensions.constraints},
-                     {"guess", a.control.guess},
-                     {"collision_free", chk.clearance.collisionFree()},
-                     {"min_clearance_m", chk.clearance.min_clearance},
-                     {"terminal_window_held", chk.terminal_ok},
-                     {"terminal_excess_m", chk.terminal_excess},
-                     {"max_defect", chk.max_defect},
-                     {"effort", chk.effort},
-                     {"max_total_thrust", chk.max_total_thrust},
-                     {"total_thrust_excess", chk.thrust_excess},
-                     {"effort_weight", nopt.ocp.effort_weight}};
-    if (chk.clearance.first_violation)
-      s["first_violation"] = {{"what", chk.clearance.first_violation->what},
-                              {"t", chk.clearance.first_violation->t},
-                              {"depth_m", chk.clearance.first_violation->depth}};
-    if (a.control.guess == "astar")
-      s["planner"] = {{"length_m", plan.length},
-                      {"expanded", plan.expanded},
-                      {"time_s", plan.grid_time_s + plan.search_time_s}};
+    SolveSetup setup;
+    setup.solver = a.control.solver;
+    setup.hessian = a.control.hessian;
+    setup.guess = a.control.guess;
+    setup.effort_weight = nopt.ocp.effort_weight;
+    if (a.control.guess == "astar") setup.plan = &plan;
+    const nlohmann::json s = solveSummary(c, ol, chk, setup);
     writeFileAtomic(a.out + "/solution.csv", stateInputCsv(t, sol.x, sol.u));
     writeFileAtomic(a.out + "/summary.json", s.dump(2) + "\n");
     std::printf("wrote    %s/solution.csv, %s/summary.json\n", a.out.c_str(), a.out.c_str());

@@ -176,21 +176,11 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
 }
 
 MeasurementNoise parseNoise(const std::string& s) {
-  if (s == "none") return MeasurementNoise{}.scaled(0.0);
-  if (s == "default") return MeasurementNoise{};
   try {
-    std::size_t used = 0;
-    const double k = std::stod(s, &used);
-    if (used == s.size() && k >= 0.0) return MeasurementNoise{}.scaled(k);
-  } catch (const std::exception&) {
+    return measurementNoiseFrom(s);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--noise ") + e.what());
   }
-  throw UsageError("--noise " + s + ": expected none, default or a scale factor >= 0");
-}
-
-Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed) {
-  if (perturb < 0.0) return c.true_vehicle.params;
-  std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 7);
-  return perturbParams(c.vehicle.params, perturb, rng, perturb_gravity);
 }
 
 }  // namespace quadnav::app

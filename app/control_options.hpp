@@ -59,9 +59,5 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
 /// "none", "default" or a scale factor K ≥ 0 of the default measurement noise.
 MeasurementNoise parseNoise(const std::string& text);
 
-/// The plant's parameters of a flight: the course's true_vehicle when perturb < 0, else
-/// spec/model.md's perturbation of its vehicle drawn from `seed` (its own random stream, so the
-/// same seed gives the same vehicle whatever the noise settings).
-Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed);
 
 }  // namespace quadnav::app

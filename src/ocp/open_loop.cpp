@@ -15,4 +15,41 @@ OpenLoopSolution solveOpenLoop(const Course& course, const OcpOptions& options,
   return out;
 }
 
+nlohmann::json solveSummary(const Course& c, const OpenLoopSolution& ol, const SolutionCheck& chk,
+                            const SolveSetup& setup) {
+  const SolveResult& r = ol.result;
+  nlohmann::json s{{"status", std::string(toString(r.status))},
+                   {"success", r.converged() && chk.ok()},
+                   {"iterations", r.iterations},
+                   {"solve_time_s", r.solve_time_s},
+                   {"objective", r.objective},
+                   {"max_constraint_violation", r.max_constraint_violation},
+                   {"solver", setup.solver},
+                   {"hessian", setup.hessian},
+                   {"solver_status", r.solver_status},
+                   {"course", c.name},
+                   {"horizon", ol.trajectory.intervals()},
+                   {"variables", ol.dimensions.variables},
+                   {"constraints", ol.dimensions.constraints},
+                   {"guess", setup.guess},
+                   {"collision_free", chk.clearance.collisionFree()},
+                   {"min_clearance_m", chk.clearance.min_clearance},
+                   {"terminal_window_held", chk.terminal_ok},
+                   {"terminal_excess_m", chk.terminal_excess},
+                   {"max_defect", chk.max_defect},
+                   {"effort", chk.effort},
+                   {"max_total_thrust", chk.max_total_thrust},
+                   {"total_thrust_excess", chk.thrust_excess},
+                   {"effort_weight", setup.effort_weight}};
+  if (chk.clearance.first_violation)
+    s["first_violation"] = {{"what", chk.clearance.first_violation->what},
+                            {"t", chk.clearance.first_violation->t},
+                            {"depth_m", chk.clearance.first_violation->depth}};
+  if (setup.plan)
+    s["planner"] = {{"length_m", setup.plan->length},
+                    {"expanded", setup.plan->expanded},
+                    {"time_s", setup.plan->grid_time_s + setup.plan->search_time_s}};
+  return s;
+}
+
 }  // namespace quadnav

@@ -1,5 +1,8 @@
 #include "quadnav/sim/plant.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
 #include "quadnav/model/discrete_model.hpp"
 
 namespace quadnav {
@@ -12,6 +15,24 @@ Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool
     th[i] = nominal[i] * U(rng);
   }
   return th;
+}
+
+Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed) {
+  if (perturb < 0.0) return c.true_vehicle.params;
+  std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 7);
+  return perturbParams(c.vehicle.params, perturb, rng, perturb_gravity);
+}
+
+MeasurementNoise measurementNoiseFrom(const std::string& s) {
+  if (s == "none") return MeasurementNoise{}.scaled(0.0);
+  if (s == "default") return MeasurementNoise{};
+  try {
+    std::size_t used = 0;
+    const double k = std::stod(s, &used);
+    if (used == s.size() && k >= 0.0 && std::isfinite(k)) return MeasurementNoise{}.scaled(k);
+  } catch (const std::exception&) {
+  }
+  throw std::invalid_argument(s + ": expected none, default or a scale factor >= 0");
 }
 
 std::vector<Eigen::Vector3d> PlantRecord::positions() const {

@@ -1,6 +1,7 @@
 #pragma once
 // The simulated true vehicle, its perturbed parameters and its sensors.
 #include <random>
+#include <string>
 #include <vector>
 
 #include "quadnav/course/course.hpp"
@@ -11,6 +12,15 @@ namespace quadnav {
 /// Parameters drawn as spec/model.md's "p % perturbation": each of parameters 1–8 uniformly in
 /// nominal·[1 − p, 1 + p]; gravity too when `gravity` is set.
 Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool gravity = false);
+
+/// The plant's parameters of a flight: the course's true_vehicle when perturb < 0, else
+/// model.md's perturbation of its vehicle drawn from `seed` (a random stream of its own, so the
+/// same seed gives the same vehicle whatever the noise settings).
+Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed);
+
+/// "none", "default" or a scale factor K ≥ 0 of the default measurement noise; throws
+/// std::invalid_argument naming the text otherwise.
+MeasurementNoise measurementNoiseFrom(const std::string& text);
 
 /// Everything the plant recorded: the state at t = 0 and after every sub-step, and the input
 /// applied on the interval that starts at each sample (spec/outputs.md, plant.csv).
