@@ -17,6 +17,7 @@ option(QUADNAV_BUILD_BENCH "Build the Google Benchmark executables" OFF)
 set(QUADNAV_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined (make test-sanitize)")
 option(QUADNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; make fuzz)" OFF)
+option(QUADNAV_BUILD_PYTHON "Build the Python module (pybind11 and numpy from Debian)" ON)
 
 if(QUADNAV_SANITIZE)
   # Every finding is fatal: UBSan does not recover, so a test cannot pass over undefined behaviour.
@@ -148,6 +149,27 @@ foreach(pc quadnav quadnav-ipopt)
   configure_file(cmake/${pc}.pc.in ${PROJECT_BINARY_DIR}/${pc}.pc @ONLY)
   install(FILES ${PROJECT_BINARY_DIR}/${pc}.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endforeach()
+
+# The Python module `quadnav` (python/quadnav_module.cpp), built into build/python: use it with
+# PYTHONPATH=build/python. Debian's interpreter, where apt puts pybind11 and numpy, unless
+# Python_EXECUTABLE is given.
+if(QUADNAV_BUILD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG)
+  if(pybind11_FOUND)
+    pybind11_add_module(quadnav_python python/quadnav_module.cpp)
+    target_link_libraries(quadnav_python PRIVATE quadnav_core quadnav_ipopt)
+    target_compile_options(quadnav_python PRIVATE ${QUADNAV_WARNINGS})
+    set_target_properties(quadnav_python PROPERTIES OUTPUT_NAME quadnav
+                          LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+    install(TARGETS quadnav_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+  else()
+    message(WARNING "pybind11 not found: no Python module (scripts/setup.sh installs it)")
+  endif()
+endif()
 
 if(QUADNAV_BUILD_TESTS)
   enable_testing()

@@ -23,7 +23,7 @@ test-sanitize: setup
 	cmake --build $(SAN_BUILD) -j$(JOBS)
 	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j$(JOBS) -E '^(report_|cli_mutated_courses|clang_format)'
+	  ctest --output-on-failure -j$(JOBS) -E '^(report_|cli_mutated_courses|clang_format|python_module|install_and_consume)'
 
 # libFuzzer on the course reader and the planner, FUZZ_SECONDS each (clang, ASan + UBSan).
 fuzz: setup-fuzz

@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohmann-json3-dev
-      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format python3-jsonschema)
+      libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format python3-jsonschema
+      pybind11-dev python3-dev python3-numpy python3-pytest)
 for arg in "$@"; do
   case "$arg" in
     --browser) pkgs+=(chromium) ;;

@@ -45,6 +45,14 @@ add_test(NAME install_and_consume
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_install.sh)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
 
+# The Python module, by Debian's pytest on Debian's interpreter.
+if(TARGET quadnav_python)
+  add_test(NAME python_module
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python
+            QUADNAV=$<TARGET_FILE:quadnav> SRC=${PROJECT_SOURCE_DIR}
+            ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+endif()
+
 # The course format's JSON Schema (docs/spec/course.schema.json) against bundled, generated and
 # broken courses.
 add_test(NAME course_schema

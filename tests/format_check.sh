@@ -2,7 +2,7 @@
 # Every C++ file is formatted by clang-format (.clang-format: Google base, 100 columns).
 set -u
 cd "${SRC:?}"
-bad=$(find include src app tests bench fuzz -name '*.hpp' -o -name '*.cpp' 2>/dev/null |
+bad=$(find include src app tests bench fuzz python examples -name '*.hpp' -o -name '*.cpp' 2>/dev/null |
       xargs clang-format --dry-run 2>&1 | grep -c 'warning:' || true)
 if [ "$bad" -ne 0 ]; then
   echo "clang-format: $bad places differ; run: clang-format -i \$(git ls-files '*.cpp' '*.hpp')"

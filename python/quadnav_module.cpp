@@ -1,0 +1,288 @@
+// The Python module `quadnav` (pybind11): load courses, plan, solve and fly, with numpy arrays.
+// The same library calls as the program, so fly() gives the plant trajectory of `quadnav fly`
+// with the same arguments, bit for bit. The GIL is released while a solve or a flight runs.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/open_loop.hpp"
+#include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/planning/path.hpp"
+#include "quadnav/sim/flight_files.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
+
+namespace py = pybind11;
+
+namespace quadnav {
+namespace {
+
+py::object toPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+Course loadOrRaise(const std::function<Course()>& load) {
+  try {
+    return load();
+  } catch (const CourseError& e) {
+    throw py::value_error(e.what());
+  }
+}
+
+std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian) {
+  if (solver == "ipopt") {
+    if (hessian != "exact")
+      throw py::value_error("hessian='" + hessian + "' needs solver='riccati'");
+    return std::make_unique<IpoptSolver>();
+  }
+  if (solver != "riccati")
+    throw py::value_error("solver must be 'riccati' or 'ipopt', got '" + solver + "'");
+  RiccatiOptions o;
+  if (hessian == "gauss-newton")
+    o.hessian = HessianApproximation::kGaussNewton;
+  else if (hessian != "exact")
+    throw py::value_error("hessian must be 'exact' or 'gauss-newton', got '" + hessian + "'");
+  return std::make_unique<RiccatiSolver>(o);
+}
+
+PlanResult planOrRaise(const Course& c, double resolution) {
+  if (!(resolution > 0.0)) throw py::value_error("resolution must be > 0");
+  PlannerOptions po;
+  po.grid.resolution = resolution;
+  PlanResult plan;
+  {
+    py::gil_scoped_release release;
+    plan = planCourse(c, po);
+  }
+  if (!plan.solved()) throw std::runtime_error("no path: " + plan.message);
+  return plan;
+}
+
+py::array_t<double> rows(const std::vector<Eigen::VectorXd>& v, int cols) {
+  py::array_t<double> a({static_cast<py::ssize_t>(v.size()), static_cast<py::ssize_t>(cols)});
+  auto m = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int j = 0; j < cols; ++j) m(i, j) = v[i][j];
+  return a;
+}
+
+template <typename V>
+std::vector<Eigen::VectorXd> asRows(const std::vector<V>& v) {
+  return std::vector<Eigen::VectorXd>(v.begin(), v.end());
+}
+
+struct SolveOutcome {
+  bool success = false;
+  py::array_t<double> states, inputs;
+  py::object summary;
+};
+
+struct FlightOutcome {
+  bool success = false;
+  py::array_t<double> plant;
+  std::vector<std::string> plant_columns;
+  py::dict steps;
+  py::object summary;
+};
+
+SolveOutcome solve(const Course& c, const std::string& solver, const std::string& hessian,
+                   double resolution, int max_iter) {
+  const PlanResult plan = planOrRaise(c, resolution);
+  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
+  OpenLoopSolution ol;
+  SolutionCheck chk;
+  {
+    py::gil_scoped_release release;
+    const Trajectory guess = courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
+    ol = solveOpenLoop(c, OcpOptions{}, guess, *s, max_iter);
+    chk = checkSolution(c, ol.trajectory, c.vehicle.params, 0.0);
+  }
+  SolveSetup setup;
+  setup.solver = solver;
+  setup.hessian = hessian;
+  setup.plan = &plan;
+  const nlohmann::json summary = solveSummary(c, ol, chk, setup);
+  SolveOutcome out;
+  out.success = summary["success"].get<bool>();
+  out.states = rows(asRows(ol.trajectory.x), kNx);
+  out.inputs = rows(asRows(ol.trajectory.u), kNu);
+  out.summary = toPython(summary);
+  return out;
+}
+
+FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std::string& noise,
+                  const std::string& solver, const std::string& hessian, const std::string& delay,
+                  double input_noise, bool estimator, double resolution) {
+  if (perturb > 1.0) throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
+  ClosedLoopOptions opt;
+  try {
+    opt.noise = measurementNoiseFrom(noise);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("noise ") + e.what());
+  }
+  if (delay == "measured") {
+    opt.delay = DelayMode::kMeasured;
+  } else if (delay != "none") {
+    std::size_t used = 0;
+    int d = 0;
+    try {
+      d = std::stoi(delay, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != delay.size() || d < 1 || d > 100)
+      throw py::value_error("delay must be 'none', 'measured' or a number of steps 1..100");
+    opt.delay = DelayMode::kSteps;
+    opt.delay_steps = d;
+  }
+  if (!(input_noise >= 0.0)) throw py::value_error("input_noise must be >= 0");
+  opt.input_noise = input_noise;
+  opt.seed = seed;
+  opt.use_estimator = estimator;
+  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
+  const Params truth = flightParams(c, perturb, false, seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult plan = planOrRaise(c, resolution);
+  const double plan_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  FlightResult r;
+  {
+    py::gil_scoped_release release;
+    const Trajectory guess = courseGuess(c, plan.path, opt.nmpc.ocp.terminal_margin_steps);
+    r = flyClosedLoop(c, truth, guess, opt, *s);
+  }
+  FlightSetup setup;
+  setup.perturb = perturb;
+  setup.seed = seed;
+  setup.noise = noise;
+  setup.input_noise = input_noise;
+  setup.planner_s = plan_s;
+  setup.plant_substeps = opt.plant_substeps;
+  setup.control = {{"solver", solver},
+                   {"hessian", solver == "riccati" ? nlohmann::json(hessian) : nlohmann::json()},
+                   {"delay", delay},
+                   {"deterministic", opt.delay != DelayMode::kMeasured},
+                   {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
+                   {"guess", "astar"},
+                   {"horizon", "shrinking"},
+                   {"estimator", estimator}};
+  FlightOutcome out;
+  out.success = r.verdict.success;
+  std::vector<Eigen::VectorXd> plant(r.plant.t.size());
+  for (std::size_t i = 0; i < plant.size(); ++i) {
+    plant[i].resize(1 + kNx + kNu);
+    plant[i][0] = r.plant.t[i];
+    plant[i].segment<kNx>(1) = r.plant.x[i];
+    // The last sample has no interval after it: it repeats the last input (as plant.csv).
+    plant[i].tail<kNu>() = r.plant.u[std::min(i, r.plant.u.size() - 1)];
+  }
+  out.plant = rows(plant, 1 + kNx + kNu);
+  out.plant_columns = {"t"};
+  for (const auto& n : kStateNames) out.plant_columns.emplace_back(n);
+  for (const char* n : {"u1", "u2", "u3", "u4"}) out.plant_columns.emplace_back(n);
+  // steps.csv's columns: numbers as float arrays, words as lists of str.
+  const std::string csv = stepsCsv(r);
+  const std::vector<std::string> cols = stepsColumns();
+  std::vector<std::vector<std::string>> cells(cols.size());
+  std::size_t pos = csv.find('\n') + 1;
+  while (pos < csv.size()) {
+    const std::size_t end = csv.find('\n', pos);
+    std::size_t c = 0, start = pos;
+    for (std::size_t k = pos; k <= end; ++k)
+      if (k == end || csv[k] == ',') {
+        cells[c++].push_back(csv.substr(start, k - start));
+        start = k + 1;
+      }
+    pos = end + 1;
+  }
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    if (cols[c] == "status" || cols[c] == "solver_status") {
+      out.steps[py::str(cols[c])] = cells[c];
+    } else {
+      py::array_t<double> a(static_cast<py::ssize_t>(cells[c].size()));
+      auto m = a.mutable_unchecked<1>();
+      for (std::size_t i = 0; i < cells[c].size(); ++i) m(i) = std::stod(cells[c][i]);
+      out.steps[py::str(cols[c])] = a;
+    }
+  }
+  out.summary = toPython(flightSummary(c, r, setup));
+  return out;
+}
+
+}  // namespace
+}  // namespace quadnav
+
+PYBIND11_MODULE(quadnav, m) {
+  using namespace quadnav;
+  m.doc() =
+      "quadnav: NMPC + EKF quadrotor flight through obstacle courses, seeded by 3D A*.\n"
+      "load_course / course_from_json read a course (docs/spec/course-format.md); plan, solve\n"
+      "and fly work on it. Frame NED (z down).";
+  py::class_<Course>(m, "Course", "A validated course (quadnav-course/1).")
+      .def_property_readonly("name", [](const Course& c) { return c.name; })
+      .def_property_readonly(
+          "obstacles", [](const Course& c) { return static_cast<int>(c.obstacles.size()); },
+          "Number of obstacles.")
+      .def_property_readonly(
+          "steps", [](const Course& c) { return c.timing.totalSteps(); },
+          "Control steps of a flight: (T_t + T_e) / T_s.")
+      .def(
+          "to_json", [](const Course& c) { return courseToJson(c).dump(2); },
+          "The course as quadnav-course/1 JSON text, every default written out.")
+      .def("__repr__", [](const Course& c) {
+        return "<quadnav.Course '" + c.name + "', " + std::to_string(c.obstacles.size()) +
+               " obstacles>";
+      });
+  m.def(
+      "load_course",
+      [](const std::string& path) { return loadOrRaise([&] { return loadCourse(path); }); },
+      py::arg("path"),
+      "Reads and validates a course file. A bad course raises ValueError listing every problem.");
+  m.def(
+      "course_from_json",
+      [](const std::string& text) {
+        return loadOrRaise([&] { return parseCourse(text, "<json>"); });
+      },
+      py::arg("text"), "Parses and validates course JSON text; ValueError as load_course.");
+  m.def(
+      "plan",
+      [](const Course& c, double resolution) {
+        const PlanResult p = planOrRaise(c, resolution);
+        std::vector<Eigen::VectorXd> pts(p.path.begin(), p.path.end());
+        return rows(pts, 3);
+      },
+      py::arg("course"), py::arg("resolution") = 0.1,
+      "3D A* on an occupancy grid (resolution in m), shortcut: an (M, 3) array of waypoints,\n"
+      "start first. RuntimeError when there is no path.");
+  py::class_<SolveOutcome>(m, "SolveResult", "An open-loop solve.")
+      .def_readonly("success", &SolveOutcome::success,
+                    "Converged and collision-free when re-simulated between the nodes.")
+      .def_readonly("states", &SolveOutcome::states, "(N+1, 12) states at the nodes.")
+      .def_readonly("inputs", &SolveOutcome::inputs, "(N, 4) rotor thrusts [N].")
+      .def_readonly("summary", &SolveOutcome::summary, "dict: summary.json of quadnav solve.");
+  m.def("solve", &solve, py::arg("course"), py::arg("solver") = "riccati",
+        py::arg("hessian") = "exact", py::arg("resolution") = 0.1, py::arg("max_iter") = 200,
+        "One open-loop optimisation of the whole course from its start, seeded by A*\n"
+        "(as `quadnav solve`). solver: 'riccati' or 'ipopt'; hessian: 'exact' or 'gauss-newton'.");
+  py::class_<FlightOutcome>(m, "FlightResult", "A closed-loop flight.")
+      .def_readonly("success", &FlightOutcome::success)
+      .def_readonly("plant", &FlightOutcome::plant,
+                    "(T, 17) array: the columns of plant.csv (plant_columns).")
+      .def_readonly("plant_columns", &FlightOutcome::plant_columns)
+      .def_readonly("steps", &FlightOutcome::steps,
+                    "dict of steps.csv's columns: numpy arrays (lists of str for the words).")
+      .def_readonly("summary", &FlightOutcome::summary, "dict: what summary.json holds.");
+  m.def("fly", &fly, py::arg("course"), py::arg("perturb") = 0.2, py::arg("seed") = 1,
+        py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "exact",
+        py::arg("delay") = "none", py::arg("input_noise") = 0.0, py::arg("estimator") = true,
+        py::arg("resolution") = 0.1,
+        "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"
+        "course's true_vehicle) with the seed's noise, as `quadnav fly` with the same arguments\n"
+        "(the same plant trajectory, bit for bit). delay: 'none', 'measured' or a number of\n"
+        "steps as a string.");
+}

@@ -1,0 +1,105 @@
+"""The Python module: every function, bad input, and the same flight as the program."""
+import csv
+import json
+import os
+import pathlib
+import subprocess
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import quadnav
+
+SRC = pathlib.Path(os.environ["SRC"])
+COURSE = str(SRC / "courses/default.json")
+
+
+def test_load_course_and_its_json():
+    c = quadnav.load_course(COURSE)
+    assert c.name == "default"
+    assert c.obstacles == 4
+    assert c.steps == 100
+    again = quadnav.course_from_json(c.to_json())
+    assert json.loads(again.to_json()) == json.loads(c.to_json())
+
+
+def test_a_bad_course_raises_value_error_listing_every_problem():
+    doc = json.loads(pathlib.Path(COURSE).read_text())
+    doc["target"]["tolerence"] = doc["target"].pop("tolerance")
+    doc["obstacles"][0]["semi_axes"] = [0.5, -0.2]
+    with pytest.raises(ValueError) as e:
+        quadnav.course_from_json(json.dumps(doc))
+    assert "target.tolerence: unknown key" in str(e.value)
+    assert "obstacles[0].semi_axes[1]: must be > 0, got -0.2" in str(e.value)
+    with pytest.raises(ValueError, match="JSON syntax error"):
+        quadnav.course_from_json("{")
+    with pytest.raises(ValueError):
+        quadnav.load_course(str(SRC / "no-such-course.json"))
+
+
+def test_plan_returns_waypoints_from_start_to_target():
+    c = quadnav.load_course(COURSE)
+    p = quadnav.plan(c, resolution=0.1)
+    doc = json.loads(c.to_json())
+    assert p.ndim == 2 and p.shape[1] == 3 and p.shape[0] >= 2
+    np.testing.assert_allclose(p[0], doc["start"]["position"], atol=1e-9)
+    np.testing.assert_allclose(p[-1], doc["target"]["position"], atol=1e-9)
+    with pytest.raises(ValueError):
+        quadnav.plan(c, resolution=0.0)
+
+
+def test_solve_gives_states_inputs_and_the_summary_of_quadnav_solve():
+    c = quadnav.load_course(str(SRC / "courses/rotated.json"))
+    r = quadnav.solve(c, solver="riccati")
+    assert r.success
+    assert r.states.shape == (101, 12) and r.inputs.shape == (100, 4)
+    assert r.summary["solver"] == "riccati" and r.summary["status"] == "success"
+    assert r.summary["collision_free"] and r.summary["iterations"] > 0
+    with pytest.raises(ValueError, match="solver must be"):
+        quadnav.solve(c, solver="sqpx")
+
+
+def test_fly_matches_the_program_bit_for_bit(tmp_path):
+    c = quadnav.load_course(COURSE)
+    r = quadnav.fly(c, perturb=0.2, seed=3, noise="default", solver="riccati")
+    assert r.success and r.summary["success"]
+    assert r.plant_columns[:4] == ["t", "px", "py", "pz"]
+    assert r.plant.shape == (1001, 17)
+    assert len(r.steps["t"]) == 100 and r.steps["status"][0] in ("success", "acceptable")
+    subprocess.run([os.environ["QUADNAV"], "fly", COURSE, "--perturb", "0.2", "--seed", "3",
+                    "--no-report", "--out", str(tmp_path)], check=True, capture_output=True)
+    with open(tmp_path / "plant.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == r.plant_columns
+    program = np.array([[float(v) for v in row] for row in rows[1:]])
+    assert np.array_equal(program, r.plant)  # bit for bit
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("success", "failures", "reached_at_s", "min_clearance_m", "effort",
+                "params_true", "params_estimated", "identifiable", "control", "seed"):
+        assert summary[key] == r.summary[key], key
+
+
+def test_fly_rejects_bad_options():
+    c = quadnav.load_course(COURSE)
+    with pytest.raises(ValueError, match="noise"):
+        quadnav.fly(c, noise="loud")
+    with pytest.raises(ValueError, match="delay"):
+        quadnav.fly(c, delay="0")
+    with pytest.raises(ValueError, match="perturb"):
+        quadnav.fly(c, perturb=2.0)
+
+
+def test_flights_run_in_parallel_threads():
+    c = quadnav.load_course(str(SRC / "courses/flyover.json"))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda s: quadnav.fly(c, seed=s), [1, 2]))
+    assert all(r.success for r in results)
+    alone = quadnav.fly(c, seed=2)
+    assert np.array_equal(alone.plant, results[1].plant)
+
+
+def test_functions_have_docstrings():
+    for f in (quadnav.load_course, quadnav.course_from_json, quadnav.plan, quadnav.solve,
+              quadnav.fly):
+        assert f.__doc__ and len(f.__doc__) > 40
