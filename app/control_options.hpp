@@ -59,5 +59,4 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
 /// "none", "default" or a scale factor K ≥ 0 of the default measurement noise.
 MeasurementNoise parseNoise(const std::string& text);
 
-
 }  // namespace quadnav::app

@@ -162,7 +162,10 @@ void solverIterationArgs(benchmark::internal::Benchmark* b) {
     for (int K : {0, 5, 10, 20, 40}) b->Args({100, K, solver});
   }
 }
-BENCHMARK(BM_SolverIteration)->Apply(stats)->Apply(solverIterationArgs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SolverIteration)
+    ->Apply(stats)
+    ->Apply(solverIterationArgs)
+    ->Unit(benchmark::kMillisecond);
 
 // The cold solve of `quadnav solve` on each bundled course from its A* guess, for each solver
 // (range(1): 0 IPOPT, 1 Riccati).

@@ -30,8 +30,7 @@ int main(int argc, char** argv) {
     std::mt19937_64 rng(options.seed);
     const quadnav::Params truth = quadnav::perturbParams(course.vehicle.params, 0.2, rng);
     quadnav::RiccatiSolver solver;
-    const quadnav::FlightResult r =
-        quadnav::flyClosedLoop(course, truth, guess, options, solver);
+    const quadnav::FlightResult r = quadnav::flyClosedLoop(course, truth, guess, options, solver);
     std::printf("%s: %s, %zu steps, %.3f s of compute, %d fallbacks\n", course.name.c_str(),
                 r.verdict.success ? "SUCCESS" : "FAILED", r.steps.size(), r.compute_total_s,
                 r.fallbacks);
