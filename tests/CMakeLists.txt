@@ -60,11 +60,9 @@ add_test(NAME course_schema
           $<TARGET_FILE:quadnav> ${PROJECT_SOURCE_DIR})
 
 # Formatting (STYLE.md): clang-format, Google base style, 100 columns.
-find_program(CLANG_FORMAT clang-format)
-if(CLANG_FORMAT)
-  add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -E env SRC=${PROJECT_SOURCE_DIR}
-           bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
-endif()
+# A missing clang-format fails the test (scripts/setup.sh installs it), it is never skipped.
+add_test(NAME clang_format COMMAND ${CMAKE_COMMAND} -E env SRC=${PROJECT_SOURCE_DIR}
+         bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh)
 
 # Reports: a flight and a small batch, then each page opened in headless Chromium (offline; every
 # plot and its traces checked; screenshots saved as build/report_flight.png, build/report_batch.png).

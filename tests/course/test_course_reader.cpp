@@ -66,10 +66,25 @@ TEST(CourseReader, DefaultsApplyToOptionalKeys) {
 }
 
 TEST(CourseReader, RoundTripsThroughJson) {
-  const Course c = parseCourse(baseCourse().dump());
+  const json base = baseCourse();
+  const Course c = parseCourse(base.dump());
+  // Every value of the original file comes back from courseToJson (which adds the defaults).
+  const json written = courseToJson(c).flatten();
+  const json original = base.flatten();
+  for (const auto& [key, value] : original.items()) {
+    ASSERT_TRUE(written.contains(key)) << key;
+    if (value.is_number())
+      EXPECT_NEAR(written[key].get<double>(), value.get<double>(),
+                  1e-12 * (1.0 + std::abs(value.get<double>())))
+          << key;
+    else
+      EXPECT_EQ(written[key], value) << key;
+  }
+  // And reading what was written gives the same course.
   const Course d = parseCourse(courseToJson(c).dump());
   EXPECT_EQ(courseToJson(c), courseToJson(d));
   EXPECT_EQ(d.true_vehicle.params, c.true_vehicle.params);
+  EXPECT_EQ(d.obstacles.size(), c.obstacles.size());
 }
 
 TEST(CourseReader, SyntaxErrorNamesLineAndColumn) {

@@ -6,6 +6,8 @@
 namespace quadnav {
 namespace {
 
+constexpr std::uint64_t kPinnedSeed731 = 7016724744020928401ULL;  // deriveSeed(7, 3, 1)
+
 class Generated : public ::testing::TestWithParam<int> {};
 
 TEST_P(Generated, CoursesAreValidDeterministicAndSpaced) {
@@ -13,6 +15,7 @@ TEST_P(Generated, CoursesAreValidDeterministicAndSpaced) {
     GeneratorOptions opt;
     opt.obstacles = GetParam();
     opt.rotate_box = rotate;
+    int placed = 0;
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       const Course c = generateCourse(seed, opt);
       // Valid by the reader's own rules, and the same course twice.
@@ -20,6 +23,7 @@ TEST_P(Generated, CoursesAreValidDeterministicAndSpaced) {
       ASSERT_NO_THROW(parseCourse(text)) << text;
       EXPECT_EQ(text, courseToJson(generateCourse(seed, opt)).dump());
       EXPECT_LE(static_cast<int>(c.obstacles.size()), GetParam());
+      placed += static_cast<int>(c.obstacles.size());
       for (std::size_t i = 0; i < c.obstacles.size(); ++i) {
         EXPECT_GE(c.obstacles[i].signedDistance(c.start.position), 0.5);
         EXPECT_GE(c.obstacles[i].signedDistance(c.target.position), 0.5);
@@ -29,6 +33,8 @@ TEST_P(Generated, CoursesAreValidDeterministicAndSpaced) {
       const double speed = (c.target.position - c.start.position).norm() / c.timing.target_time;
       EXPECT_LT(speed, 1.0);
     }
+    // Most of the requested obstacles fit (the generator says when fewer do).
+    EXPECT_GE(placed, 8 * GetParam()) << "rotate " << rotate;
   }
 }
 
@@ -38,7 +44,8 @@ TEST(Generator, DerivedSeedsDiffer) {
   EXPECT_NE(deriveSeed(1, 0, 0), deriveSeed(1, 1, 0));
   EXPECT_NE(deriveSeed(1, 0, 0), deriveSeed(1, 0, 1));
   EXPECT_NE(deriveSeed(1, 0, 0), deriveSeed(2, 0, 0));
-  EXPECT_EQ(deriveSeed(7, 3, 1), deriveSeed(7, 3, 1));
+  // Pinned: the replay commands in results files depend on these values.
+  EXPECT_EQ(deriveSeed(7, 3, 1), kPinnedSeed731);
 }
 
 }  // namespace

@@ -82,6 +82,7 @@ TEST_P(ProblemDerivatives, GradientMatchesFiniteDifferences) {
   const int n = f.problem.dimensions().variables;
   Eigen::VectorXd grad = Eigen::VectorXd::Constant(n, std::nan(""));
   f.problem.gradient(f.z.data(), grad.data());
+  ASSERT_TRUE(grad.allFinite()) << "an entry was not written";  // maxCoeff would skip a NaN
   const Eigen::MatrixXd gfd = numdiff::jacobian(
       [&](const Eigen::VectorXd& zz) {
         return Eigen::VectorXd::Constant(1, f.problem.objective(zz.data()));

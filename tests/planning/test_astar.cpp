@@ -33,6 +33,16 @@ void expectValidPath(const OccupancyGrid& g, const GridPath& p, int start, int g
   EXPECT_GE(p.cost + 1e-9, straight);
 }
 
+TEST(AStar, ADeadlineThatHasPassedEndsInTimeout) {
+  OccupancyGrid g({200, 120, 60}, 0.05);  // open space: the search expands many cells
+  const int s = g.index(1, 1, 1), t = g.index(198, 118, 58);
+  const GridPath p = AStarPlanner(g).solve(s, t, 1e-9);
+  EXPECT_EQ(p.status, PlanStatus::kTimeout);
+  EXPECT_FALSE(p.solved());
+  EXPECT_TRUE(p.cells.empty());
+  EXPECT_TRUE(AStarPlanner(g).solve(s, t, 0.0).solved());  // no deadline
+}
+
 TEST(AStar, FindsThePathThroughTheHole) {
   const OccupancyGrid g = wallWithHole();
   const int s = g.index(1, 1, 1), t = g.index(18, 2, 1);

@@ -116,8 +116,9 @@ TEST_F(FlightReportTest, DataCarriesGeometryAndIndependentClearances) {
                 1e-9);
     EXPECT_NEAR(d["flight"]["clearance_walls"][k].get<double>(), rep.min_wall_clearance, 1e-9);
   }
+  // Sample 1 was placed 0.2 m outside the first obstacle's side (the nearest obstacle there).
   EXPECT_NEAR(d["flight"]["clearance_obstacles"][1].get<double>(),
-              std::min(0.2, d["flight"]["clearance_obstacles"][1].get<double>()), 1e-12);
+              0.2 - course_.true_vehicle.limits.radius, 1e-9);
   EXPECT_DOUBLE_EQ(d["flight"]["total_thrust"][0].get<double>(), 2.0);
   EXPECT_EQ(d["steps"]["params"].size(), static_cast<std::size_t>(kNtheta));
   EXPECT_DOUBLE_EQ(d["steps"]["params"][0]["sd"][0].get<double>(), 0.1);

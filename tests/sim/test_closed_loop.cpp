@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <map>
 #include <thread>
 
 #include "quadnav/course/course_reader.hpp"
@@ -28,6 +29,7 @@ Params perturbed(const Course& c, std::uint64_t seed) {
 // Wraps the IPOPT backend and fails on chosen steps (failure injection).
 class FailingSolver : public OcpSolver {
  public:
+  std::map<int, Trajectory> plans;  ///< the plans it returned, by control step
   explicit FailingSolver(std::vector<int> fail_at, SolveStatus how = SolveStatus::kFailure,
                          bool nan = false)
       : fail_at_(std::move(fail_at)), how_(how), nan_(nan) {}
@@ -36,8 +38,11 @@ class FailingSolver : public OcpSolver {
                        const SolveRequest& req) override {
     // The control step from the problem's start time, so a retried solve fails too.
     const int step = static_cast<int>(std::lround(nlp.t0() / nlp.sampleTime()));
-    if (std::find(fail_at_.begin(), fail_at_.end(), step) == fail_at_.end())
-      return inner_.solve(nlp, start, req);
+    if (std::find(fail_at_.begin(), fail_at_.end(), step) == fail_at_.end()) {
+      SolveResult r = inner_.solve(nlp, start, req);
+      plans[step] = nlp.unpack(r.solution.z);
+      return r;
+    }
     SolveResult r;
     r.status = how_;
     r.solver_status = "injected";
@@ -190,8 +195,13 @@ TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
   EXPECT_TRUE(r.steps[10].fallback);
   EXPECT_EQ(r.steps[10].status, SolveStatus::kFailure);
   EXPECT_FALSE(r.steps[13].fallback);
-  // The fallback input is the previous plan shifted: step 10 applies step 9's plan at index 1.
-  EXPECT_TRUE(r.steps[10].u.allFinite());
+  // The fallback input is the previous plan shifted: steps 10, 11, 12 apply step 9's plan at
+  // indices 1, 2, 3.
+  ASSERT_EQ(solver.plans.count(9), 1u);
+  EXPECT_EQ(r.steps[10].u, solver.plans[9].u[1]);
+  EXPECT_EQ(r.steps[11].u, solver.plans[9].u[2]);
+  EXPECT_EQ(r.steps[12].u, solver.plans[9].u[3]);
+  EXPECT_EQ(r.steps[13].u, solver.plans[13].u[0]);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
 }
 
