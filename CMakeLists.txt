@@ -102,6 +102,7 @@ add_executable(quadnav
   app/cmd_verify.cpp
   app/cmd_report.cpp
   app/limits.cpp
+  app/validators.cpp
 )
 target_link_libraries(quadnav PRIVATE quadnav_core quadnav_ipopt CLI11::CLI11)
 target_compile_definitions(quadnav PRIVATE QUADNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

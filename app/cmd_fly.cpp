@@ -20,6 +20,7 @@
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/sim/flight_files.hpp"
 #include "quadnav/sim/identification.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -62,7 +63,8 @@ int runFly(FlyArgs a) {
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
-  prepareOutputDirectory(a.out);
+  prepareOutputDirectory(a.out, {"plant.csv", "steps.csv", "summary.json", "path.csv", "plan0.csv",
+                                 "course.json", "report.html", "overview.svg"});
   // Looked up before flying, so a missing installation is said at once; the flight still runs.
   std::optional<ReportAssets> assets;
   if (!a.no_report) try {
@@ -191,7 +193,7 @@ void addFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--noise", a->noise, "Measurement noise: none, default, or a scale factor K")
       ->capture_default_str();
   cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(nonNegative());
   cmd->add_flag("--no-report", a->no_report, "Do not write report.html and overview.svg");
   cmd->add_flag("--no-estimator", a->no_estimator,
                 "Feed the NMPC the raw measurement and nominal parameters (no EKF)");

@@ -10,6 +10,7 @@
 #include "quadnav/course/generator.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/report/files.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -62,6 +63,9 @@ int runGenerate(const GenerateArgs& a) {
     std::printf("wrote    %s: %zu obstacles, A* %s\n", a.out.c_str(), c.obstacles.size(),
                 plan.solved() ? "finds a path (feasible)" : "finds no path (infeasible)");
   }
+  if (static_cast<int>(c.obstacles.size()) < opt.obstacles)
+    std::cerr << "warning: only " << c.obstacles.size() << " of the " << opt.obstacles
+              << " obstacles asked for fit in the box with the required gaps\n";
   if (!plan.solved()) std::cerr << "generated course is infeasible: " << plan.message << "\n";
   return plan.solved() ? kExitOk : kExitMissionFailed;
 }
@@ -78,7 +82,7 @@ void addGenerateCommand(CLI::App& app, Action& action) {
   cmd->add_flag("--rotate", a->rotate,
                 "Random box orientation (any yaw, roll/pitch within 10 deg)");
   cmd->add_option("--min-gap", a->min_gap, "Smallest gap between obstacles [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Course file to write (default: standard output)");
   cmd->callback([&action, a] { action = [a] { return runGenerate(*a); }; });

@@ -9,6 +9,7 @@
 #include "quadnav/planning/path.hpp"
 #include "quadnav/report/csv.hpp"
 #include "quadnav/report/files.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -61,12 +62,12 @@ void addPlanCommand(CLI::App& app, Action& action) {
   cmd->add_option("--out", a->out, "Write the waypoints as CSV (x,y,z), start first");
   cmd->add_option("--resolution", a->resolution, "Grid cell edge [m]")
       ->default_val(0.1)
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   cmd->add_option("--samples", a->samples,
                   "Resample the path into N+1 points equidistant by arc length (0: the "
                   "shortcut path's vertices)")
       ->default_val(0)
-      ->check(CLI::NonNegativeNumber);
+      ->check(nonNegative());
   cmd->add_option("--deadline", a->deadline, "A* time limit [s]")->default_val(5.0);
   cmd->callback([&action, a] { action = [a] { return runPlan(*a); }; });
 }

@@ -31,7 +31,7 @@ int runSolve(const SolveArgs& a) {
   const Course c = loadLimitedCourse(a.course);
   const NmpcOptions nopt = nmpcOptions(a.control);
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
-  if (!a.out.empty()) prepareOutputDirectory(a.out);
+  if (!a.out.empty()) prepareOutputDirectory(a.out, {"solution.csv", "summary.json"});
   PlanResult plan;
   Trajectory guess;
   std::string why;

@@ -26,6 +26,7 @@
 #include "quadnav/report/html_page.hpp"
 #include "quadnav/report/log.hpp"
 #include "quadnav/sim/closed_loop.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -416,9 +417,7 @@ void addVerifyCommand(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("verify",
                                  "Batch verification: fly N random courses, report success rates");
   auto a = std::make_shared<VerifyArgs>();
-  cmd->add_option("--runs", a->runs, "Number of runs")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  cmd->add_option("--runs", a->runs, "Number of runs")->check(positive())->capture_default_str();
   cmd->add_option("--obstacles", a->obstacles, "Obstacles per course: K or LO-HI")
       ->capture_default_str();
   cmd->add_option("--perturb", a->perturb, "Parameter perturbation P")

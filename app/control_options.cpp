@@ -1,12 +1,15 @@
 #include "control_options.hpp"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 
 #include "commands.hpp"
 #include "limits.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/report/files.hpp"
 #include "quadnav/report/log.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -25,42 +28,42 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
   cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
   cmd->add_option("--effort-weight", a.effort_weight,
                   "Weight of the control effort in the cost [1/N^2] (0 allowed)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->capture_default_str();
   cmd->add_option("--rate-weight", a.rate_weight, "Weight of the body-rate regularisation")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->capture_default_str();
   cmd->add_option("--sharpness", a.sharpness, "Sharpness of the obstacle smooth maximum [1/m]")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   cmd->add_option("--terminal-margin", a.terminal_margin,
                   "Terminal window starts this many steps before the target time")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->capture_default_str();
   cmd->add_option("--tilt-max", a.tilt_max, "Bound on |roll| and |pitch| [rad]")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   cmd->add_option("--guess", a.guess, "Initial guess: astar (the design) or straight")
       ->check(CLI::IsMember({"astar", "straight"}))
       ->capture_default_str();
   cmd->add_option("--resolution", a.resolution, "A* grid resolution [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   cmd->add_option("--max-iter", a.cold_iterations, "Iteration cap of a cold solve")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   if (with_mpc) {
     cmd->add_option("--warm-iter", a.warm_iterations, "Iteration cap of a warm-started solve")
-        ->check(CLI::PositiveNumber)
+        ->check(positive())
         ->capture_default_str();
     cmd->add_option("--horizon", a.horizon, "shrinking (to T_t + T_e, the design) or receding")
         ->check(CLI::IsMember({"shrinking", "receding"}))
         ->capture_default_str();
     cmd->add_option("--horizon-length", a.horizon_length, "Intervals of the receding horizon")
-        ->check(CLI::PositiveNumber)
+        ->check(positive())
         ->capture_default_str();
     cmd->add_option("--min-horizon", a.min_horizon, "The shrinking horizon never gets shorter")
-        ->check(CLI::PositiveNumber)
+        ->check(positive())
         ->capture_default_str();
     cmd->add_option("--delay", a.delay,
                     "When a computed input reaches the rotors: none (at once), STEPS (that many "
@@ -112,12 +115,22 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   }
 }
 
-void prepareOutputDirectory(const std::string& dir) {
+void prepareOutputDirectory(const std::string& dir, const std::vector<std::string>& run_files) {
   try {
     ensureDirectory(dir);
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
   }
+  // Found now, not after the flight: a directory the program cannot write into.
+  const std::filesystem::path probe = std::filesystem::path(dir) / ".quadnav-write-test";
+  {
+    std::ofstream f(probe);
+    if (!f) throw UsageError(dir + ": cannot write into this directory");
+  }
+  std::error_code ec;
+  std::filesystem::remove(probe, ec);
+  // The files an earlier run left go, so no report of another flight stays beside new logs.
+  for (const auto& name : run_files) std::filesystem::remove(std::filesystem::path(dir) / name, ec);
 }
 
 NmpcOptions nmpcOptions(const ControlArgs& a) {

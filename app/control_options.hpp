@@ -45,8 +45,9 @@ IpoptSettings ipoptSettings(const ControlArgs& a);
 /// The solver named by --solver with its defaults and overrides (--ipopt, --riccati,
 /// --hessian); a bad option is a UsageError.
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
-/// Creates an output directory; failure is a UsageError naming it.
-void prepareOutputDirectory(const std::string& dir);
+/// Creates an output directory and checks that it can be written into (a UsageError naming it
+/// otherwise), then removes the files `run_files` an earlier run may have left there.
+void prepareOutputDirectory(const std::string& dir, const std::vector<std::string>& run_files);
 NmpcOptions nmpcOptions(const ControlArgs& a);
 /// The closed loop's controller options: NMPC, delay (--delay, a UsageError when malformed).
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);

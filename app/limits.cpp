@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "validators.hpp"
 
 namespace quadnav::app {
 
@@ -46,14 +47,14 @@ void addLimitOptions(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--max-grid-cells", l.max_grid_cells,
                  "Largest A* grid (memory bound, about 10 bytes a cell)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   app.add_option("--time-limit", l.time_limit_s,
                  "Wall-clock limit of the whole command [s], 0: none (default 600 s; verify: none, "
                  "each run has --run-time-limit)");
   app.add_option("--run-time-limit", l.run_time_limit_s,
                  "Wall-clock limit of each verify run [s], 0: none")
-      ->check(CLI::NonNegativeNumber)
+      ->check(nonNegative())
       ->capture_default_str();
 }
 

@@ -144,5 +144,17 @@ json.dump(c, open(sys.argv[2], "w"))
 PY
 expect 1 "FAILED" -- "$Q" fly "$tmp/rush.json" --no-report --out "$tmp/rush"
 for sub in check plan solve fly generate verify report; do expect 0 "Usage" -- "$Q" $sub --help; done
+# Rough edges a new user hit: words for bad values and subcommands, checks before the flight,
+# no stale report beside new logs, warnings from check and generate.
+expect 2 "unknown subcommand 'chek'" -- "$Q" chek "$C/default.json"
+expect 2 "--max-iter: must be a number > 0, got 0" -- "$Q" solve "$C/default.json" --max-iter 0
+expect 2 "--input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --input-noise -1
+expect 2 "cannot write into this directory" -- "$Q" fly "$C/default.json" --out /proc/self
+expect 0 "" -- "$Q" fly "$C/default.json" --out "$tmp/again"
+[ -e "$tmp/again/report.html" ] || echo "note: no report assets, stale-report check skipped"
+expect 0 "" -- "$Q" fly "$C/rotated.json" --no-report --out "$tmp/again"
+[ -e "$tmp/again/report.html" ] && { echo "FAIL: a stale report.html stayed beside new logs"; fail=1; }
+expect 0 "shorter than the fastest possible travel" -- "$Q" check "$tmp/rush.json"
+expect 0 "only 21 of the 40 obstacles" -- "$Q" generate --seed 3 --obstacles 40 --out "$tmp/g40.json"
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail
