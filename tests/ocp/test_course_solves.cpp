@@ -7,26 +7,20 @@
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "tests/bundled_courses.hpp"
 
 namespace quadnav {
 namespace {
 
-Course course(const std::string& name) {
-  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
-}
-
-Trajectory astarGuess(const Course& c) {
-  const PlanResult plan = planCourse(c, PlannerOptions{});
-  EXPECT_TRUE(plan.solved());
-  return courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
-}
+using testing::astarGuess;
+using testing::bundledCourse;
 
 // The open-loop solve of `quadnav solve` on every bundled course: converged, and collision free
 // and inside the terminal window when re-simulated densely between the nodes.
 class CourseSolve : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(CourseSolve, ConvergesAndHoldsOnDenseResimulation) {
-  const Course c = course(GetParam());
+  const Course c = bundledCourse(GetParam());
   IpoptSolver solver;
   const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
   ASSERT_TRUE(s.result.converged()) << s.result.solver_status;
@@ -43,7 +37,7 @@ INSTANTIATE_TEST_SUITE_P(Courses, CourseSolve,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
 TEST(CourseSolve, EffortWeightZeroWorks) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   OcpOptions o;
   o.effort_weight = 0.0;
   IpoptSolver solver;
@@ -53,7 +47,7 @@ TEST(CourseSolve, EffortWeightZeroWorks) {
 }
 
 TEST(CourseSolve, SoftThrustLimitIsRespectedOrPenalised) {
-  Course c = course("default");
+  Course c = bundledCourse("default");
   c.vehicle.limits.total_thrust_max = 1.95;  // hover needs 1.892 N
   ASSERT_TRUE(MultipleShootingProblem(c, OcpOptions{}).thrustLimitActive());
   IpoptSolver solver;
@@ -68,7 +62,7 @@ TEST(CourseSolve, SoftThrustLimitIsRespectedOrPenalised) {
 // The shrinking-horizon NMPC on the nominal model with exact state feedback: warm starts are
 // cheaper than the cold solve, and the loop ends in the terminal window.
 TEST(Nmpc, NominalShrinkingHorizonLoopReachesTheTarget) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   IpoptSolver solver;
   NmpcOptions opt;
   Nmpc mpc(c, opt, solver);

@@ -9,17 +9,13 @@
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "tests/bundled_courses.hpp"
 
 namespace quadnav {
 namespace {
 
-Course course(const std::string& name) {
-  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
-}
-
-Trajectory guessFor(const Course& c) {
-  return courseGuess(c, planCourse(c, PlannerOptions{}).path, OcpOptions{}.terminal_margin_steps);
-}
+using testing::astarGuess;
+using testing::bundledCourse;
 
 Params perturbed(const Course& c, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -60,10 +56,10 @@ class FailingSolver : public OcpSolver {
 };
 
 TEST(ClosedLoop, FliesTheDefaultCourseWithPerturbationAndNoise) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   IpoptSolver solver;
   const FlightResult r =
-      flyClosedLoop(c, perturbed(c, 11), guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, perturbed(c, 11), astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
   EXPECT_EQ(r.steps.size(), 100u);
   EXPECT_EQ(r.plant.t.size(), 1001u);  // t = 0 and every sub-step
@@ -82,10 +78,10 @@ TEST(ClosedLoop, FliesTheDefaultCourseWithPerturbationAndNoise) {
 }
 
 TEST(ClosedLoop, TheRiccatiSolverFliesTheDefaultCourseAsIpoptDoes) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   RiccatiSolver riccati;
   const FlightResult r =
-      flyClosedLoop(c, perturbed(c, 11), guessFor(c), ClosedLoopOptions{}, riccati);
+      flyClosedLoop(c, perturbed(c, 11), astarGuess(c), ClosedLoopOptions{}, riccati);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
   EXPECT_EQ(r.fallbacks, 0);
   ASSERT_TRUE(r.verdict.reached_at_s.has_value());
@@ -96,12 +92,12 @@ TEST(ClosedLoop, TheRiccatiSolverFliesTheDefaultCourseAsIpoptDoes) {
 }
 
 TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {
-  const Course c = course("narrow10");
+  const Course c = bundledCourse("narrow10");
   RiccatiSolver s1, s2;
   ClosedLoopOptions o;
   o.seed = 3;
   const Params th = perturbed(c, 3);
-  const Trajectory g = guessFor(c);
+  const Trajectory g = astarGuess(c);
   const FlightResult a = flyClosedLoop(c, th, g, o, s1);
   const FlightResult b = flyClosedLoop(c, th, g, o, s2);
   ASSERT_EQ(a.plant.x.size(), b.plant.x.size());
@@ -111,12 +107,12 @@ TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {
 // With a one-step delay the input computed at step j is applied at step j + 1: the first step
 // applies hover, and step j+1 applies what the solve of step j planned for its own time.
 TEST(ClosedLoop, AOneStepDelayAppliesEachInputOneStepLater) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   RiccatiSolver solver;
   ClosedLoopOptions o;
   o.delay = DelayMode::kSteps;
   o.delay_steps = 1;
-  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), guessFor(c), o, solver);
+  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), astarGuess(c), o, solver);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
   EXPECT_EQ(r.steps[0].u, Input::Constant(hoverThrust(c.vehicle.params)));
   EXPECT_EQ(r.steps[0].horizon, c.timing.totalSteps() - 1);  // solved for t_1
@@ -143,10 +139,10 @@ class SlowSolver : public OcpSolver {
 };
 
 TEST(ClosedLoop, StepsOverTheSampleTimeAreDeadlineMisses) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   SlowSolver solver({5, 50});
   const FlightResult r =
-      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[5].deadline_miss);
   EXPECT_TRUE(r.steps[50].deadline_miss);
   EXPECT_GE(r.deadline_misses, 2);
@@ -158,23 +154,23 @@ TEST(ClosedLoop, StepsOverTheSampleTimeAreDeadlineMisses) {
 // Under the measured delay the previous input is held for the compute time: a 120 ms step
 // holds it for the whole period.
 TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   SlowSolver solver({5});
   ClosedLoopOptions o;
   o.delay = DelayMode::kMeasured;
-  const FlightResult r = flyClosedLoop(c, c.vehicle.params, guessFor(c), o, solver);
+  const FlightResult r = flyClosedLoop(c, c.vehicle.params, astarGuess(c), o, solver);
   const int n = o.plant_substeps;
   for (int s = 0; s < n; ++s) EXPECT_EQ(r.plant.u[5 * n + s], r.steps[4].u) << s;
   EXPECT_EQ(r.plant.u[6 * n + n - 1], r.steps[6].u);
 }
 
 TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
-  const Course c = course("rotated");
+  const Course c = bundledCourse("rotated");
   IpoptSolver s1, s2;
   ClosedLoopOptions o;
   o.seed = 5;
   const Params th = perturbed(c, 5);
-  const Trajectory g = guessFor(c);
+  const Trajectory g = astarGuess(c);
   const FlightResult a = flyClosedLoop(c, th, g, o, s1);
   const FlightResult b = flyClosedLoop(c, th, g, o, s2);
   ASSERT_EQ(a.plant.x.size(), b.plant.x.size());
@@ -186,10 +182,10 @@ TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
 }
 
 TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   FailingSolver solver({10, 11, 12, 40});
   const FlightResult r =
-      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_EQ(r.fallbacks, 4);
   EXPECT_EQ(r.max_consecutive_fallbacks, 3);
   EXPECT_TRUE(r.steps[10].fallback);
@@ -206,30 +202,30 @@ TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
 }
 
 TEST(ClosedLoop, AFailingFirstSolveHovers) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   FailingSolver solver({0});
   const FlightResult r =
-      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[0].fallback);
   EXPECT_EQ(r.steps[0].u, Input::Constant(hoverThrust(c.vehicle.params)));
   EXPECT_EQ(r.fallbacks, 1);
 }
 
 TEST(ClosedLoop, ACappedIterateWithLargeViolationFallsBack) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   FailingSolver solver({20}, SolveStatus::kIterationCap);
   const FlightResult r =
-      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[20].fallback);
   EXPECT_EQ(r.steps[20].status, SolveStatus::kIterationCap);
 }
 
 TEST(ClosedLoop, ANaNSolutionReportedAsSuccessIsNotApplied) {
   // A solver that claims success but returns NaN: the loop must not trust the status word.
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   FailingSolver solver({15, 30}, SolveStatus::kSuccess, true);
   const FlightResult r =
-      flyClosedLoop(c, c.vehicle.params, guessFor(c), ClosedLoopOptions{}, solver);
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   for (int k : {15, 30}) {
     EXPECT_TRUE(r.steps[k].fallback) << k;
     EXPECT_EQ(r.steps[k].solver_status, "injected") << k;  // what steps.csv logs
@@ -241,7 +237,7 @@ TEST(ClosedLoop, ANaNSolutionReportedAsSuccessIsNotApplied) {
 }
 
 TEST(FlightCheck, NamesAMissedTargetWindow) {
-  Course c = course("default");
+  Course c = bundledCourse("default");
   PlantRecord rec;
   for (int i = 0; i <= 100; ++i) {
     rec.t.push_back(0.1 * i);

@@ -8,19 +8,13 @@
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "tests/bundled_courses.hpp"
 
 namespace quadnav {
 namespace {
 
-Course course(const std::string& name) {
-  return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
-}
-
-Trajectory astarGuess(const Course& c) {
-  const PlanResult plan = planCourse(c, PlannerOptions{});
-  EXPECT_TRUE(plan.solved());
-  return courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
-}
+using testing::astarGuess;
+using testing::bundledCourse;
 
 RiccatiOptions tight() {
   RiccatiOptions o;
@@ -43,7 +37,7 @@ IpoptSettings tightIpopt() {
 class RiccatiCourse : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulation) {
-  const Course c = course(GetParam());
+  const Course c = bundledCourse(GetParam());
   RiccatiSolver solver;
   const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
   ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
@@ -61,7 +55,7 @@ INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
 class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
-  const Course c = course(GetParam());
+  const Course c = bundledCourse(GetParam());
   const Trajectory g = astarGuess(c);
   RiccatiSolver riccati(tight());
   IpoptSolver ipopt(tightIpopt());
@@ -76,7 +70,7 @@ TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt, ::testing::Values("default", "narrow10"));
 
 TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
-  const Course c = course("narrow10");
+  const Course c = bundledCourse("narrow10");
   const Trajectory g = astarGuess(c);
   RiccatiOptions gn = tight();
   gn.hessian = HessianApproximation::kGaussNewton;
@@ -89,7 +83,7 @@ TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
 }
 
 TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   MultipleShootingProblem p(c, OcpOptions{});
   p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
   PrimalDual start;
@@ -104,7 +98,7 @@ TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
 }
 
 TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
-  const Course c = course("narrow10");
+  const Course c = bundledCourse("narrow10");
   RiccatiSolver solver;
   const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 5);
   EXPECT_EQ(s.result.status, SolveStatus::kIterationCap);
@@ -114,7 +108,7 @@ TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
 }
 
 TEST(RiccatiSolver, NonFiniteModelIsAFailureNotACrash) {
-  const Course c = course("default");
+  const Course c = bundledCourse("default");
   MultipleShootingProblem p(c, OcpOptions{});
   Params th = c.vehicle.params;
   th[kMass] = std::nan("");
@@ -128,7 +122,7 @@ TEST(RiccatiSolver, NonFiniteModelIsAFailureNotACrash) {
 }
 
 TEST(RiccatiSolver, SolvesAreRepeatableBitForBit) {
-  const Course c = course("flyover");
+  const Course c = bundledCourse("flyover");
   const Trajectory g = astarGuess(c);
   RiccatiSolver s1, s2;
   const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, s1, 200);
