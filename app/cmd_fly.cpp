@@ -85,6 +85,24 @@ int runFly(FlyArgs a) {
   }
   const double plan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
+              c.name.c_str(), c.timing.totalSteps(), c.timing.sample_time,
+              a.perturb >= 0
+                  ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
+                  : (c.has_true_vehicle ? "course true_vehicle" : "none"),
+              static_cast<unsigned long long>(a.seed), a.noise.c_str());
+  std::fflush(stdout);
+  // Progress on a terminal only (step k/N, elapsed, ETA), on one line rewritten in place.
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  const auto t_flight = std::chrono::steady_clock::now();
+  if (tty)
+    opt.progress = [&](int k, int n) {
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_flight).count();
+      std::fprintf(stderr, "\rflying   step %d/%d, %.1f s elapsed, ETA %.1f s   ", k, n, el,
+                   el / k * (n - k));
+      if (k == n) std::fprintf(stderr, "\r%70s\r", "");
+    };
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
   FlightSetup setup;
   setup.course_file = a.course;
@@ -109,12 +127,6 @@ int runFly(FlyArgs a) {
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
 
   // Console summary.
-  std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
-              c.name.c_str(), static_cast<int>(r.steps.size()), c.timing.sample_time,
-              a.perturb >= 0
-                  ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
-                  : (c.has_true_vehicle ? "course true_vehicle" : "none"),
-              static_cast<unsigned long long>(a.seed), a.noise.c_str());
   if (v.success)
     std::printf("result   SUCCESS: reached at t = %.2f s, held through %.2f s\n", *v.reached_at_s,
                 c.timing.target_time + c.timing.hold_time);

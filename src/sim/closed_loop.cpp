@@ -137,6 +137,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     out.compute_total_s += log.step_time_s;
     out.steps.push_back(log);
     plant.step(held_input, held, u_plant);
+    if (opt.progress) opt.progress(j + 1, steps);
   }
   if (out.max_consecutive_fallbacks >= 5)
     log::warning("the solver failed " + std::to_string(out.max_consecutive_fallbacks) +

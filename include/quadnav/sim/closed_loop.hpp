@@ -1,6 +1,7 @@
 #pragma once
 // The closed loop: every T_s measure → EKF update → NMPC solve with θ̂ → apply u_0 to the plant.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct ClosedLoopOptions {
   bool use_estimator = true;  ///< false: the NMPC gets the measurement and nominal θ
   DelayMode delay = DelayMode::kNone;
   int delay_steps = 1;  ///< d of DelayMode::kSteps (≥ 1)
+  /// Called after every control step with (steps done, steps in all); outside the timed part.
+  std::function<void(int, int)> progress;
 };
 
 /// One control step, as logged in steps.csv.
