@@ -192,22 +192,22 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   std::size_t pos = csv.find('\n') + 1;
   while (pos < csv.size()) {
     const std::size_t end = csv.find('\n', pos);
-    std::size_t c = 0, start = pos;
+    std::size_t col = 0, start = pos;
     for (std::size_t k = pos; k <= end; ++k)
       if (k == end || csv[k] == ',') {
-        cells[c++].push_back(csv.substr(start, k - start));
+        cells[col++].push_back(csv.substr(start, k - start));
         start = k + 1;
       }
     pos = end + 1;
   }
-  for (std::size_t c = 0; c < cols.size(); ++c) {
-    if (cols[c] == "status" || cols[c] == "solver_status") {
-      out.steps[py::str(cols[c])] = cells[c];
+  for (std::size_t col = 0; col < cols.size(); ++col) {
+    if (cols[col] == "status" || cols[col] == "solver_status") {
+      out.steps[py::str(cols[col])] = cells[col];
     } else {
-      py::array_t<double> a(static_cast<py::ssize_t>(cells[c].size()));
+      py::array_t<double> a(static_cast<py::ssize_t>(cells[col].size()));
       auto m = a.mutable_unchecked<1>();
-      for (std::size_t i = 0; i < cells[c].size(); ++i) m(i) = std::stod(cells[c][i]);
-      out.steps[py::str(cols[c])] = a;
+      for (std::size_t i = 0; i < cells[col].size(); ++i) m(i) = std::stod(cells[col][i]);
+      out.steps[py::str(cols[col])] = a;
     }
   }
   out.summary = toPython(flightSummary(c, r, setup));
