@@ -88,9 +88,10 @@ TEST_P(BundledCourse, PlannerFindsACollisionFreePath) {
   EXPECT_TRUE(rep.collisionFree())
       << rep.first_violation->what << " depth " << rep.first_violation->depth;
   // The inflated clearance: ρ beyond the vehicle's radius, less half a cell diagonal.
-  if (!c.obstacles.empty())
+  if (!c.obstacles.empty()) {
     EXPECT_GE(rep.min_obstacle_clearance,
               c.inflation() - 0.5 * std::sqrt(3.0) * opt.grid.resolution);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Courses, BundledCourse,
