@@ -8,7 +8,7 @@ FUZZ_SECONDS ?= 60
 
 PREFIX ?= /usr/local
 
-.PHONY: run test test-sanitize fuzz setup setup-browser setup-fuzz build bench install clean
+.PHONY: run test test-sanitize test-slurm fuzz setup setup-browser setup-fuzz setup-slurm build bench install clean
 
 run: build
 	./$(BUILD)/quadnav fly courses/default.json --perturb 0.2 --seed 1 --out $(BUILD)/run
@@ -40,6 +40,14 @@ setup-browser:
 
 setup-fuzz:
 	@scripts/setup.sh --fuzz
+
+setup-slurm:
+	@scripts/setup.sh --slurm
+
+# A one-node Slurm cluster on localhost runs a verify job array of 4 shards; the merged result
+# must equal the same batch run directly (scripts/slurm_test.sh; stops the daemons it started).
+test-slurm: setup-slurm build
+	scripts/slurm_test.sh $(BUILD)/quadnav
 
 build: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs what quadnav needs that is missing (idempotent): Debian packages with apt, and the
 # report's web assets with npm from web/package-lock.json.
-# Usage: scripts/setup.sh [--browser] [--fuzz]   (--browser: Chromium for the report's browser test;
-# --fuzz: clang and its runtime for libFuzzer)
+# Usage: scripts/setup.sh [--browser] [--fuzz] [--slurm]   (--browser: Chromium for the report's
+# browser test; --fuzz: clang and its runtime for libFuzzer; --slurm: slurm-wlm and munge)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake pkg-config libeigen3-dev coinor-libipopt-dev nlohmann-json3-dev
@@ -12,6 +12,7 @@ for arg in "$@"; do
   case "$arg" in
     --browser) pkgs+=(chromium) ;;
     --fuzz) pkgs+=(clang libclang-rt-14-dev) ;;
+    --slurm) pkgs+=(slurm-wlm munge) ;;
     *) echo "setup: unknown option $arg" >&2; exit 2 ;;
   esac
 done
