@@ -91,7 +91,15 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"flyable_obstacles",
                std::count_if(c.obstacles.begin(), c.obstacles.end(),
                              [&](const EllipticCylinder& o) { return c.canFlyOver(o); })}}},
-            {"replay", replayCommand(a, index, range)}};
+            {"replay", replayCommand(a, index, range)},
+            {"batch",
+             {{"seed", a.seed},
+              {"runs", a.runs},
+              {"obstacles", a.obstacles},
+              {"perturb", a.perturb},
+              {"noise", a.noise},
+              {"solver", a.control.solver},
+              {"delay", a.control.delay}}}};
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
   Trajectory guess;
@@ -186,6 +194,7 @@ std::string resultLineProblem(const json& l) {
       !l["perturbation_size"].is_null())
     return "\"perturbation_size\" must be a number";
   if (l.contains("replay") && !l["replay"].is_string()) return "\"replay\" must be a string";
+  if (l.contains("batch") && !l["batch"].is_object()) return "\"batch\" must be an object";
   if (l.contains("failures")) {
     if (!l["failures"].is_array()) return "\"failures\" must be an array";
     for (const auto& f : l["failures"])

@@ -9,6 +9,12 @@
   const plots = [];
   const pending = [];
   const config = { responsive: true, displaylogo: false };
+  // Units of the parameters (model.md), for the axis titles of their plots.
+  const PARAM_UNITS = { mass: 'kg', arm: 'm', Ixx: 'kg m²', Iyy: 'kg m²', Izz: 'kg m²',
+    yaw_coeff: 'm', thrust_gain: '–', drag: 'kg/s', gravity: 'm/s²' };
+  // A log axis with one tick per decade written as a power of ten.
+  const LOG_AXIS = (title) => ({ type: 'log', dtick: 1, exponentformat: 'power',
+    title: { text: title } });
 
   function el(tag, attrs, children) {
     const e = document.createElement(tag);
@@ -116,12 +122,18 @@
       name: 'first open-loop plan', line: { color: '#9467bd', width: 3, dash: 'dot' } });
     const f = d.flight;
     traces.push({ type: 'scatter3d', mode: 'lines', x: f.y, y: f.x, z: neg(f.z), name: 'flown',
+      showlegend: false, legendgroup: 'flown',
       customdata: f.t.map((t, k) => [t, f.x[k], f.y[k], f.z[k], f.speed[k]]),
       hovertemplate: 't = %{customdata[0]:.2f} s<br>p = (%{customdata[1]:.3f}, ' +
         '%{customdata[2]:.3f}, %{customdata[3]:.3f}) m (NED)<br>speed %{customdata[4]:.3f} m/s' +
         '<extra>flown</extra>',
       line: { color: f.speed, colorscale: 'Viridis', width: 6,
         colorbar: { title: { text: 'speed [m/s]' }, len: 0.6 } } });
+    // The flown line is coloured by speed, which gives it no legend swatch: a legend entry of
+    // its own, in the colour scale's middle.
+    traces.push({ type: 'scatter3d', mode: 'lines', x: [f.y[0]], y: [f.x[0]], z: [-f.z[0]],
+      name: 'flown (coloured by speed)', legendgroup: 'flown', hoverinfo: 'skip',
+      line: { color: '#21918c', width: 6 } });
     const cube = cubeEdges(c.target.position, c.target.tolerance);
     traces.push({ type: 'scatter3d', mode: 'lines', x: cube.x, y: cube.y, z: cube.z,
       name: 'target tolerance ±' + fmt(c.target.tolerance) + ' m', line: { color: '#d62728' },
@@ -205,6 +217,8 @@
         line: { color: '#d62728', dash: 'dash' } }));
       playout.annotations.push({ text: p.name, xref: xa + ' domain', yref: ya + ' domain',
         x: 0.5, y: 1.12, showarrow: false, font: { size: 12 } });
+      playout['yaxis' + ax] = { title: { text: PARAM_UNITS[p.name] || '', standoff: 4 } };
+      if (i >= 6) playout['xaxis' + ax] = { title: { text: 't [s]' } };
     });
     section('Parameter estimates', 'EKF estimate (blue) with ±2σ band, truth of the plant ' +
       '(red dashed). Some parameters enter the dynamics only in combinations; see summary.json ' +
@@ -222,7 +236,7 @@
         { line: { color: '#d62728', dash: 'dash' } }),
       { type: 'scatter', mode: 'markers', x: fb, y: fby, name: 'fallback',
         marker: { color: '#d62728', size: 9, symbol: 'x' } }],
-    { yaxis: { type: 'log', title: { text: 's' } }, xaxis: { title: { text: 't [s]' } } });
+    { yaxis: LOG_AXIS('s'), xaxis: { title: { text: 't [s]' } } });
     plot('iterations', 'time', 'Interior-point iterations per control step', [
       { type: 'bar', x: s.t, y: s.iterations, name: 'iterations', customdata: s.status,
         hovertemplate: 't = %{x:.2f} s: %{y} iterations (%{customdata})' }],
@@ -259,6 +273,12 @@
       'success ' + t.success + ' / ' + t.feasible + ' feasible = ' +
       fmt(100 * t.rate, 4) + ' % (95 % Wilson interval ' + fmt(100 * t.interval[0], 4) + ' – ' +
       fmt(100 * t.interval[1], 4) + ' %)'));
+    if (d.settings && d.settings.length) {
+      root.appendChild(el('p', { class: 'settings' }, d.settings.map((b) =>
+        'seed ' + b.seed + ', ' + b.runs + ' runs, obstacles ' + b.obstacles + ', perturbation ' +
+        b.perturb + ', noise ' + b.noise + ', solver ' + b.solver + ', delay ' + b.delay)
+        .join('; ')));
+    }
     root.appendChild(figures([['runs', t.runs, ''], ['feasible', t.feasible, ''],
       ['infeasible (not counted)', t.infeasible, ''], ['crashed', t.crashed, '']]));
 
@@ -288,7 +308,7 @@
     for (const r of d.runs) for (const v of (r.step_times_s || [])) steps.push(v * 1e3);
     plot('hist_step', 'time', 'Compute time per control step [ms] (all runs)', [{
       type: 'histogram', x: steps, name: 'steps', nbinsx: 60 }],
-    { xaxis: { title: { text: 'ms' } }, yaxis: { title: { text: 'steps' }, type: 'log' } });
+    { xaxis: { title: { text: 'ms' } }, yaxis: LOG_AXIS('steps') });
 
     section('Success against obstacle count and perturbation',
       'Perturbation size: the RMS relative deviation of the plant\'s 9 parameters from nominal ' +

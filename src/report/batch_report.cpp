@@ -63,6 +63,12 @@ json batchReportData(const std::vector<json>& lines) {
                     {"total_s", compute.value("total_s", json(nullptr))},
                     {"step_times_s", l.value("step_times_s", json::array())}});
   }
+  // The batches the lines come from (one for a batch or its merged shards).
+  json settings = json::array();
+  for (const auto& l : lines)
+    if (l.contains("batch") && l["batch"].is_object() &&
+        std::find(settings.begin(), settings.end(), l["batch"]) == settings.end())
+      settings.push_back(l["batch"]);
   const auto [lo, hi] = wilsonInterval(ok, feasible);
   json reason_json = json::object();
   for (const auto& [r, idx] : reasons) reason_json[r] = idx;
@@ -84,6 +90,7 @@ json batchReportData(const std::vector<json>& lines) {
             {"success", ok},
             {"rate", feasible ? static_cast<double>(ok) / feasible : 0.0},
             {"interval", {lo, hi}}}},
+          {"settings", settings},
           {"reasons", reason_json},
           {"runs", runs},
           {"by_obstacles", by}};

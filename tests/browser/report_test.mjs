@@ -30,7 +30,9 @@ function expectedPlots() {
   const course = JSON.parse(readFileSync(coursePath, 'utf8'));
   const n = (course.obstacles || []).length;
   return {
-    scene: 1 + 2 * n + 6,  // box, each cylinder + inflated outline, path, plan, flown, cube, start, target
+    // box, each cylinder + inflated outline, path, plan, flown and its legend entry, cube, start,
+    // target
+    scene: 1 + 2 * n + 7,
     position: 6, attitude: 3, rotors: 7, total_thrust: 2,
     clearance: n > 0 ? 3 : 2, params: 27, solve_time: 3, iterations: 1,
   };
@@ -46,7 +48,13 @@ const browser = await chromium.launch({
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
   const url = pathToFileURL(resolve(reportPath)).href;
-  page.on('console', (m) => { if (m.type() === 'error') problems.push('console error: ' + m.text()); });
+  // Every console error or warning fails, except the two performance notices that headless
+  // Chromium's software WebGL prints for plotly's 3D scene (not the page's doing: docs/reports.md).
+  const browserNotice = /GL Driver Message .*GPU stall due to ReadPixels|willReadFrequently/;
+  page.on('console', (m) => {
+    if ((m.type() === 'error' || m.type() === 'warning') && !browserNotice.test(m.text()))
+      problems.push(`console ${m.type()}: ${m.text()}`);
+  });
   page.on('pageerror', (e) => problems.push('page error: ' + e.message));
   page.on('requestfailed', (r) => problems.push('failed request: ' + r.url()));
   page.on('request', (r) => {
