@@ -56,9 +56,7 @@ build: setup
 bench: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_BUILD_BENCH=ON
 	cmake --build $(BUILD) -j$(JOBS)
-	./$(BUILD)/bench/bench_planner
-	./$(BUILD)/bench/bench_ocp
-	bench/bench_closed_loop.sh $(BUILD)/quadnav
+	scripts/benchmarks.sh $(BUILD)
 
 # Headers, libraries, the program, report assets, CMake package and pkg-config files into PREFIX.
 install: build
