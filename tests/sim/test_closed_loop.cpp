@@ -152,7 +152,9 @@ TEST(ClosedLoop, StepsOverTheSampleTimeAreDeadlineMisses) {
 }
 
 // Under the measured delay the previous input is held for the compute time: a 120 ms step
-// holds it for the whole period.
+// holds it for the whole period, and every period is the previous input for at least one
+// sub-step, then the new one. (How long depends on this machine's speed, so only the pattern is
+// asserted; under a sanitizer every step may overrun.)
 TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
   const Course c = bundledCourse("default");
   SlowSolver solver({5});
@@ -161,7 +163,12 @@ TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
   const FlightResult r = flyClosedLoop(c, c.vehicle.params, astarGuess(c), o, solver);
   const int n = o.plant_substeps;
   for (int s = 0; s < n; ++s) EXPECT_EQ(r.plant.u[5 * n + s], r.steps[4].u) << s;
-  EXPECT_EQ(r.plant.u[6 * n + n - 1], r.steps[6].u);
+  for (std::size_t j = 1; j < r.steps.size(); ++j) {
+    int s = 0;
+    while (s < n && r.plant.u[j * n + s] == r.steps[j - 1].u) ++s;
+    EXPECT_GE(s, 1) << "step " << j << ": the new input came without delay";
+    for (; s < n; ++s) ASSERT_EQ(r.plant.u[j * n + s], r.steps[j].u) << "step " << j << ", " << s;
+  }
 }
 
 TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
