@@ -151,23 +151,10 @@ NmpcOptions nmpcOptions(const ControlArgs& a) {
 
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   o.nmpc = nmpcOptions(a);
-  if (a.delay == "none") {
-    o.delay = DelayMode::kNone;
-  } else if (a.delay == "measured") {
-    o.delay = DelayMode::kMeasured;
-  } else {
-    std::size_t used = 0;
-    int d = 0;
-    try {
-      d = std::stoi(a.delay, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != a.delay.size() || d < 1 || d > 100)
-      throw UsageError("--delay " + a.delay +
-                       ": expected none, measured or a whole number of steps from 1 to 100");
-    o.delay = DelayMode::kSteps;
-    o.delay_steps = d;
+  try {
+    setDelay(o, a.delay);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--delay ") + e.what());
   }
 }
 

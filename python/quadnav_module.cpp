@@ -125,20 +125,10 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   } catch (const std::invalid_argument& e) {
     throw py::value_error(std::string("noise ") + e.what());
   }
-  if (delay == "measured") {
-    opt.delay = DelayMode::kMeasured;
-  } else if (delay != "none") {
-    std::size_t used = 0;
-    int d = 0;
-    try {
-      d = std::stoi(delay, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != delay.size() || d < 1 || d > 100)
-      throw py::value_error("delay must be 'none', 'measured' or a number of steps 1..100");
-    opt.delay = DelayMode::kSteps;
-    opt.delay_steps = d;
+  try {
+    setDelay(opt, delay);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("delay ") + e.what());
   }
   if (!(input_noise >= 0.0)) throw py::value_error("input_noise must be >= 0");
   opt.input_noise = input_noise;

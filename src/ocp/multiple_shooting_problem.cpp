@@ -1,5 +1,6 @@
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -18,7 +19,14 @@ constexpr int kTriangle = kNonlinearVars * (kNonlinearVars + 1) / 2;
 }  // namespace
 
 MultipleShootingProblem::MultipleShootingProblem(const Course& course, const OcpOptions& options)
-    : stages_(course, options), total_thrust_max_(course.vehicle.limits.total_thrust_max) {}
+    : stages_(course, options), total_thrust_max_(course.vehicle.limits.total_thrust_max) {
+  const int rows = stages_.rowCapacity();
+  scratch_.row_lower.resize(rows);
+  scratch_.row_upper.resize(rows);
+  scratch_.values.resize(rows);
+  scratch_.multipliers.resize(rows);
+  scratch_.jacobian.setZero(rows, kNw);
+}
 
 void MultipleShootingProblem::configure(int N, double t0, const State& x0, const Params& theta) {
   stages_.configure(N, t0, x0, theta);
@@ -52,7 +60,8 @@ void MultipleShootingProblem::bounds(double* zl, double* zu, double* gl, double*
   }
   // x_0 is fixed by equal bounds (IPOPT removes it).
   for (int i = 0; i < kNx; ++i) zl[i] = zu[i] = stages_.initialState()[i];
-  std::vector<double> rl(stages_.rowCapacity()), ru(stages_.rowCapacity());
+  std::vector<double>& rl = scratch_.row_lower;
+  std::vector<double>& ru = scratch_.row_upper;
   for (int k = 0; k < N; ++k) {
     const int r = rowsPerStage() * k;
     for (int i = 0; i < kNx; ++i) gl[r + i] = gu[r + i] = 0.0;
@@ -139,8 +148,8 @@ void MultipleShootingProblem::jacobianValues(const double* z, double* v) const {
   const int N = horizon();
   int e = 0;
   DynamicsJacobian J;
-  RowJacobian C(stages_.rowCapacity(), kNw);
-  std::vector<double> c(stages_.rowCapacity());
+  RowJacobian& C = scratch_.jacobian;
+  std::vector<double>& c = scratch_.values;
   for (int k = 0; k < N; ++k) {
     const Eigen::Map<const StageVector> w(z + kStage * k);
     stages_.dynamicsJacobian(w, J);
@@ -166,7 +175,8 @@ void MultipleShootingProblem::hessianValues(const double* z, double sigma, const
   const bool obstacles = !obstacleConstraints().empty();
   int e = 0;
   StageVector g, h;
-  std::vector<double> y(stages_.rowCapacity(), 0.0);
+  std::vector<double>& y = scratch_.multipliers;
+  std::fill(y.begin(), y.end(), 0.0);
   for (int k = 0; k < N; ++k) {
     const Eigen::Map<const StageVector> w(z + kStage * k);
     const double* lam = lambda + rowsPerStage() * k;

@@ -4,11 +4,35 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <stdexcept>
 
 #include "quadnav/model/discrete_model.hpp"
 #include "quadnav/report/log.hpp"
 
 namespace quadnav {
+
+void setDelay(ClosedLoopOptions& o, const std::string& text) {
+  if (text == "none") {
+    o.delay = DelayMode::kNone;
+    return;
+  }
+  if (text == "measured") {
+    o.delay = DelayMode::kMeasured;
+    return;
+  }
+  std::size_t used = 0;
+  int d = 0;
+  try {
+    d = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || d < 1 || d > 100)
+    throw std::invalid_argument(
+        text + ": expected none, measured or a whole number of steps from 1 to 100");
+  o.delay = DelayMode::kSteps;
+  o.delay_steps = d;
+}
 
 FlightResult flyClosedLoop(const Course& course, const Params& true_params, const Trajectory& guess,
                            const ClosedLoopOptions& opt, OcpSolver& solver) {

@@ -131,8 +131,9 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
         finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
     stats_.final_mu = mu;
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-    log::debug("riccati: " + std::string(word) + " after " + std::to_string(out.iterations) +
-               " iterations");
+    if (log::enabled(log::Level::kDebug))
+      log::debug("riccati: " + std::string(word) + " after " + std::to_string(out.iterations) +
+                 " iterations");
     return out;
   };
   if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");

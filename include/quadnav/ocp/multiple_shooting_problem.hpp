@@ -86,6 +86,13 @@ class MultipleShootingProblem : public SparseNlp {
 
   StageOcp stages_;
   double total_thrust_max_;
+  // One stage's rows, sized at construction, so evaluations do not allocate (not thread-safe,
+  // like the solvers that call them).
+  struct Scratch {
+    std::vector<double> row_lower, row_upper, values, multipliers;
+    RowJacobian jacobian;
+  };
+  mutable Scratch scratch_;
 };
 
 }  // namespace quadnav

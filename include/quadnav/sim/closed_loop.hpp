@@ -38,6 +38,10 @@ struct ClosedLoopOptions {
   std::function<void(int, int)> progress;
 };
 
+/// Sets `options.delay` (and `delay_steps`) from "none", "measured" or a number of steps 1..100;
+/// throws std::invalid_argument naming the text otherwise.
+void setDelay(ClosedLoopOptions& options, const std::string& text);
+
 /// One control step, as logged in steps.csv.
 struct StepLog {
   double t = 0.0;
