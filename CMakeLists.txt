@@ -64,6 +64,8 @@ add_library(quadnav_core
   src/solvers/riccati_recursion.cpp
   src/solvers/riccati_iterate.cpp
   src/solvers/riccati_solver.cpp
+  src/solvers/stage_qp.cpp
+  src/solvers/sqp_solver.cpp
   src/report/files.cpp
   src/report/csv.cpp
   src/report/log.cpp

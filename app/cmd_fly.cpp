@@ -113,8 +113,8 @@ int runFly(FlyArgs a) {
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   setup.control = {{"solver", a.control.solver},
-                   {"hessian", a.control.solver == "riccati" ? nlohmann::json(a.control.hessian)
-                                                             : nlohmann::json(nullptr)},
+                   {"hessian", a.control.solver != "ipopt" ? nlohmann::json(a.control.hessian)
+                                                           : nlohmann::json(nullptr)},
                    {"delay", a.control.delay},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", a.control.terminal_margin},
@@ -144,11 +144,24 @@ int runFly(FlyArgs a) {
       r.capped_applied);
   std::printf("solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
               a.control.solver.c_str(),
-              a.control.solver == "riccati" ? (", " + a.control.hessian + " Hessian").c_str() : "",
+              a.control.solver != "ipopt" ? (", " + a.control.hessian + " Hessian").c_str() : "",
               a.control.delay.c_str(), r.deadline_misses, static_cast<int>(r.steps.size()),
               opt.delay == DelayMode::kMeasured
                   ? " (measured delay: the flight depends on this machine's timing)"
                   : "");
+  if (a.control.solver == "rti" || a.control.solver == "sqp") {
+    std::vector<double> prep, qp;
+    for (const StepLog& l : r.steps) {
+      prep.push_back(l.prepare_s);
+      qp.push_back(l.qp_iterations);
+    }
+    std::printf(
+        "phases   feedback median %.2f ms, p99 %.2f ms, max %.2f ms; preparation median %.2f ms; "
+        "QP iterations per step median %.0f, max %.0f\n",
+        1e3 * cs["feedback_median_s"].get<double>(), 1e3 * cs["feedback_p99_s"].get<double>(),
+        1e3 * cs["feedback_max_s"].get<double>(), 1e3 * percentile(prep, 0.5), percentile(qp, 0.5),
+        percentile(qp, 1.0));
+  }
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNtheta; ++i)
     std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(),

@@ -46,9 +46,11 @@ int runSolve(const SolveArgs& a) {
   const SolutionCheck chk = checkSolution(c, sol, c.vehicle.params, 0.0);
   const bool success = r.converged() && chk.ok();
 
-  std::printf("solve    %s (%s): %d iterations, %.1f ms, objective %.6g, max violation %.2e\n",
+  const std::string qp =
+      r.qp_iterations > 0 ? " (" + std::to_string(r.qp_iterations) + " QP iterations)" : "";
+  std::printf("solve    %s (%s): %d iterations%s, %.1f ms, objective %.6g, max violation %.2e\n",
               std::string(toString(r.status)).c_str(), r.solver_status.c_str(), r.iterations,
-              1e3 * r.solve_time_s, r.objective, r.max_constraint_violation);
+              qp.c_str(), 1e3 * r.solve_time_s, r.objective, r.max_constraint_violation);
   std::printf("problem  N = %d, %d variables, %d constraints, guess %s\n", N,
               ol.dimensions.variables, ol.dimensions.constraints, a.control.guess.c_str());
   std::printf(

@@ -122,8 +122,11 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   for (int i = 0; i < kNtheta; ++i) sq += std::pow(truth[i] / c.vehicle.params[i] - 1.0, 2);
   line["perturbation_size"] = std::sqrt(sq / kNtheta);
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
-  std::vector<double> st;
-  for (const auto& s : r.steps) st.push_back(s.step_time_s);
+  std::vector<double> st, fb;
+  for (const auto& s : r.steps) {
+    st.push_back(s.step_time_s);
+    fb.push_back(s.feedback_s);
+  }
   line["step_times_s"] = st;
   line["feasible"] = true;
   line["success"] = r.verdict.success;
@@ -137,6 +140,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
                      {"step_median_s", percentile(st, 0.5)},
                      {"step_p99_s", percentile(st, 0.99)},
                      {"step_max_s", percentile(st, 1.0)},
+                     {"feedback_p99_s", percentile(fb, 0.99)},
                      {"fallbacks", r.fallbacks},
                      {"deadline_misses", r.deadline_misses}};
   return line;

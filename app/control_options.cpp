@@ -15,16 +15,20 @@ namespace quadnav::app {
 
 void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
   cmd->add_option("--solver", a.solver,
-                  "riccati (structure-exploiting interior point, the default) or ipopt")
-      ->check(CLI::IsMember({"riccati", "ipopt"}))
+                  "riccati (structure-exploiting interior point, the default), ipopt, sqp (SQP "
+                  "to convergence on the Riccati QP core) or rti (one SQP step per control "
+                  "step; docs/ocp.md says when to use which)")
+      ->check(CLI::IsMember({"riccati", "ipopt", "sqp", "rti"}))
       ->capture_default_str();
   cmd->add_option("--hessian", a.hessian,
-                  "Hessian of the riccati solver: exact or gauss-newton (no curvature of the "
-                  "dynamics and the obstacles)")
+                  "Hessian of the riccati, sqp and rti solvers: exact or gauss-newton (no "
+                  "curvature of the dynamics and the obstacles)")
       ->check(CLI::IsMember({"exact", "gauss-newton"}))
       ->capture_default_str();
   cmd->add_option("--riccati", a.riccati,
                   "Riccati solver option key=value (repeatable), e.g. tol=1e-8 (docs/ocp.md)");
+  cmd->add_option("--sqp", a.sqp,
+                  "SQP/RTI option key=value (repeatable), e.g. qp_tol=1e-6 (docs/ocp.md)");
   cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
   cmd->add_option("--effort-weight", a.effort_weight,
                   "Weight of the control effort in the cost [1/N^2] (0 allowed)")
@@ -95,21 +99,30 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
 }
 
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
-  if (a.solver == "ipopt" && !a.riccati.empty())
-    throw UsageError("--riccati applies to --solver riccati, not ipopt");
-  if (a.solver == "riccati" && !a.ipopt.empty())
-    throw UsageError("--ipopt applies to --solver ipopt (the default solver is riccati)");
+  if (!a.riccati.empty() && a.solver != "riccati" && a.solver != "rti")
+    throw UsageError("--riccati applies to --solver riccati (and rti's first solve), not " +
+                     a.solver);
+  if (!a.ipopt.empty() && a.solver != "ipopt")
+    throw UsageError("--ipopt applies to --solver ipopt, not " + a.solver);
+  if (!a.sqp.empty() && a.solver != "sqp" && a.solver != "rti")
+    throw UsageError("--sqp applies to --solver sqp or rti, not " + a.solver);
   if (a.solver == "ipopt" && a.hessian != "exact")
     throw UsageError("--hessian " + a.hessian +
-                     " applies to --solver riccati (IPOPT: --ipopt "
+                     " applies to the riccati, sqp and rti solvers (IPOPT: --ipopt "
                      "hessian_approximation=limited-memory)");
   try {
     if (a.solver == "ipopt") return std::make_unique<IpoptSolver>(ipoptSettings(a));
+    const HessianApproximation h = a.hessian == "gauss-newton" ? HessianApproximation::kGaussNewton
+                                                               : HessianApproximation::kExact;
     RiccatiOptions o;
-    o.hessian = a.hessian == "gauss-newton" ? HessianApproximation::kGaussNewton
-                                            : HessianApproximation::kExact;
+    o.hessian = h;
     for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
-    return std::make_unique<RiccatiSolver>(o);
+    if (a.solver == "riccati") return std::make_unique<RiccatiSolver>(o);
+    SqpOptions q;
+    q.hessian = h;
+    for (const auto& kv : a.sqp) setSqpOption(q, kv);
+    if (a.solver == "sqp") return std::make_unique<SqpSolver>(q);
+    return std::make_unique<RtiSolver>(q, o);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }

@@ -12,14 +12,16 @@
 #include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 
 namespace quadnav::app {
 
 struct ControlArgs {
-  std::string solver = "riccati";    ///< riccati (the default) or ipopt
+  std::string solver = "riccati";    ///< riccati (the default), ipopt, sqp or rti
   std::string hessian = "exact";     ///< exact or gauss-newton (riccati)
   std::vector<std::string> ipopt;    ///< key=value overrides
   std::vector<std::string> riccati;  ///< key=value overrides
+  std::vector<std::string> sqp;      ///< key=value overrides (sqp, rti)
   double effort_weight = OcpOptions{}.effort_weight;
   double rate_weight = OcpOptions{}.rate_weight;
   double sharpness = OcpOptions{}.obstacle_sharpness;
@@ -43,7 +45,7 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc);
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
 /// The solver named by --solver with its defaults and overrides (--ipopt, --riccati,
-/// --hessian); a bad option is a UsageError.
+/// --sqp, --hessian); a bad option is a UsageError.
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
 /// Creates an output directory and checks that it can be written into (a UsageError naming it
 /// otherwise), then removes the files `run_files` an earlier run may have left there.

@@ -4,15 +4,16 @@
 # figures over the seeds and the ratio of the median total compute to IPOPT's.
 # Run: bench/bench_closed_loop.sh [path/to/quadnav] [seeds...]   (default seeds 1..5)
 # Extra options for every flight: FLY_OPTIONS="--delay 1" bench/bench_closed_loop.sh ...
-# SOLVERS="riccati ipopt" (the default) selects the solvers.
+# SOLVERS="riccati ipopt" (the default) selects the solvers (also sqp, rti).
 set -euo pipefail
 Q=$(realpath "${1:-build/quadnav}"); shift || true
 cd "$(dirname "$0")/.."
 seeds=${*:-1 2 3 4 5}
 solvers=${SOLVERS:-riccati ipopt}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-printf '%-9s %-8s %-8s %-22s %-20s %-20s %-10s %s\n' course solver success "total_s min/med/max" \
-  "p99_ms min/med/max" "max_ms min/med/max" fallbacks "deadline misses"
+printf '%-9s %-8s %-8s %-22s %-20s %-20s %-20s %-10s %s\n' course solver success \
+  "total_s min/med/max" "p99_ms min/med/max" "max_ms min/med/max" "feedback_p99_ms" fallbacks \
+  "deadline misses"
 for c in default rotated flyover narrow10 maze; do
   for sv in $solvers; do
     for s in $seeds; do
@@ -35,7 +36,7 @@ for sv in solvers:
     fb = sum(r["compute"]["fallbacks"] for r in rs)
     dm = sum(r["compute"].get("deadline_misses", 0) for r in rs)
     print(f"{c:<9} {sv:<8} {ok}/{len(rs):<6} {f('total_s'):<22} {f('step_p99_s', 1e3):<20} "
-          f"{f('step_max_s', 1e3):<20} {fb:<10} {dm}")
+          f"{f('step_max_s', 1e3):<20} {f('feedback_p99_s', 1e3):<20} {fb:<10} {dm}")
 if "ipopt" in med and len(med) > 1:
     for sv in solvers:
         if sv != "ipopt":

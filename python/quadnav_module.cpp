@@ -16,6 +16,7 @@
 #include "quadnav/sim/flight_files.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 
 namespace py = pybind11;
 
@@ -35,19 +36,23 @@ Course loadOrRaise(const std::function<Course()>& load) {
 }
 
 std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian) {
+  if (hessian != "exact" && hessian != "gauss-newton")
+    throw py::value_error("hessian must be 'exact' or 'gauss-newton', got '" + hessian + "'");
+  const HessianApproximation h =
+      hessian == "gauss-newton" ? HessianApproximation::kGaussNewton : HessianApproximation::kExact;
   if (solver == "ipopt") {
     if (hessian != "exact")
-      throw py::value_error("hessian='" + hessian + "' needs solver='riccati'");
+      throw py::value_error("hessian='" + hessian + "' needs solver='riccati', 'sqp' or 'rti'");
     return std::make_unique<IpoptSolver>();
   }
-  if (solver != "riccati")
-    throw py::value_error("solver must be 'riccati' or 'ipopt', got '" + solver + "'");
-  RiccatiOptions o;
-  if (hessian == "gauss-newton")
-    o.hessian = HessianApproximation::kGaussNewton;
-  else if (hessian != "exact")
-    throw py::value_error("hessian must be 'exact' or 'gauss-newton', got '" + hessian + "'");
-  return std::make_unique<RiccatiSolver>(o);
+  RiccatiOptions r;
+  r.hessian = h;
+  SqpOptions q;
+  q.hessian = h;
+  if (solver == "riccati") return std::make_unique<RiccatiSolver>(r);
+  if (solver == "sqp") return std::make_unique<SqpSolver>(q);
+  if (solver == "rti") return std::make_unique<RtiSolver>(q, r);
+  throw py::value_error("solver must be 'riccati', 'ipopt', 'sqp' or 'rti', got '" + solver + "'");
 }
 
 PlanResult planOrRaise(const Course& c, double resolution) {
@@ -154,7 +159,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   setup.control = {{"solver", solver},
-                   {"hessian", solver == "riccati" ? nlohmann::json(hessian) : nlohmann::json()},
+                   {"hessian", solver != "ipopt" ? nlohmann::json(hessian) : nlohmann::json()},
                    {"delay", delay},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
@@ -258,7 +263,8 @@ PYBIND11_MODULE(quadnav, m) {
   m.def("solve", &solve, py::arg("course"), py::arg("solver") = "riccati",
         py::arg("hessian") = "exact", py::arg("resolution") = 0.1, py::arg("max_iter") = 200,
         "One open-loop optimisation of the whole course from its start, seeded by A*\n"
-        "(as `quadnav solve`). solver: 'riccati' or 'ipopt'; hessian: 'exact' or 'gauss-newton'.");
+        "(as `quadnav solve`). solver: 'riccati', 'ipopt', 'sqp' or 'rti'; hessian: 'exact' or\n"
+        "'gauss-newton'.");
   py::class_<FlightOutcome>(m, "FlightResult", "A closed-loop flight.")
       .def_readonly("success", &FlightOutcome::success)
       .def_readonly("plant", &FlightOutcome::plant,

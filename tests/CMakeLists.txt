@@ -16,6 +16,8 @@ add_executable(quadnav_tests
   solvers/test_ipopt_solver.cpp
   solvers/test_riccati_recursion.cpp
   solvers/test_riccati_solver.cpp
+  solvers/test_stage_qp.cpp
+  solvers/test_sqp_solver.cpp
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
   report/test_reports.cpp

@@ -21,6 +21,7 @@ nlohmann::json solveSummary(const Course& c, const OpenLoopSolution& ol, const S
   nlohmann::json s{{"status", std::string(toString(r.status))},
                    {"success", r.converged() && chk.ok()},
                    {"iterations", r.iterations},
+                   {"qp_iterations", r.qp_iterations},
                    {"solve_time_s", r.solve_time_s},
                    {"objective", r.objective},
                    {"max_constraint_violation", r.max_constraint_violation},

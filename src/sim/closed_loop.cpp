@@ -98,6 +98,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     log.solver_status = s.result.solver_status;
     log.iterations = s.result.iterations;
     log.solve_time_s = s.result.solve_time_s;
+    log.prepare_s = s.result.prepare_time_s;
+    log.feedback_s = s.result.solve_time_s - s.result.prepare_time_s;
+    log.qp_iterations = s.result.qp_iterations;
     log.horizon = s.horizon;
     if (j == 0) out.first_plan = s.plan;
 
@@ -142,8 +145,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     }
     // Under kMeasured the previous input is held for the time until this input is ready
     // (whole plant sub-steps, rounded up); the EKF predicts with the input averaged over the
-    // period.
-    const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    // period. A preparation phase (RTI) runs before the measurement, so it does not count.
+    const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count() - log.prepare_s;
     const int n = plant.substeps();
     const int held = opt.delay == DelayMode::kMeasured
                          ? std::min(n, static_cast<int>(std::ceil(ready_s / dt * n)))

@@ -35,7 +35,9 @@ std::vector<std::string> stepsColumns() {
   for (const char* n : {"u1", "u2", "u3", "u4", "status", "iterations", "solve_time_s", "fallback"})
     c.push_back(n);
   for (const auto& n : kParamNames) c.push_back("sd_" + std::string(n));
-  for (const char* n : {"horizon", "solver_status", "step_time_s", "deadline_miss"}) c.push_back(n);
+  for (const char* n : {"horizon", "solver_status", "step_time_s", "deadline_miss", "prepare_s",
+                        "feedback_s", "qp_iterations"})
+    c.push_back(n);
   return c;
 }
 
@@ -53,7 +55,9 @@ std::string stepsCsv(const FlightResult& r) {
          formatNumber(l.solve_time_s) + "," + (l.fallback ? "1" : "0");
     for (int i = 0; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
     s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," +
-         formatNumber(l.step_time_s) + "," + (l.deadline_miss ? "1" : "0") + "\n";
+         formatNumber(l.step_time_s) + "," + (l.deadline_miss ? "1" : "0") + "," +
+         formatNumber(l.prepare_s) + "," + formatNumber(l.feedback_s) + "," +
+         std::to_string(l.qp_iterations) + "\n";
   }
   return s;
 }
@@ -63,8 +67,11 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
   const FlightVerdict& v = r.verdict;
   const Params& truth = r.true_params;
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
-  std::vector<double> step_times;
-  for (const auto& s : r.steps) step_times.push_back(s.step_time_s);
+  std::vector<double> step_times, feedback_times;
+  for (const auto& s : r.steps) {
+    step_times.push_back(s.step_time_s);
+    feedback_times.push_back(s.feedback_s);
+  }
   // Identification judged by what matters: the combinations that enter f, and the prediction
   // error on the true trajectory at the control steps.
   const auto comb_true = identifiableCombinations(truth),
@@ -104,6 +111,9 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
                 {"step_median_s", percentile(step_times, 0.5)},
                 {"step_p99_s", percentile(step_times, 0.99)},
                 {"step_max_s", percentile(step_times, 1.0)},
+                {"feedback_median_s", percentile(feedback_times, 0.5)},
+                {"feedback_p99_s", percentile(feedback_times, 0.99)},
+                {"feedback_max_s", percentile(feedback_times, 1.0)},
                 {"fallbacks", r.fallbacks},
                 {"deadline_misses", r.deadline_misses},
                 {"max_consecutive_fallbacks", r.max_consecutive_fallbacks},

@@ -9,6 +9,7 @@
 #include "quadnav/solvers/nlp.hpp"
 #include "quadnav/solvers/riccati_recursion.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/stage_qp.hpp"
 
 namespace quadnav::riccati {
 
@@ -51,8 +52,10 @@ class Iterate {
  public:
   /// Sizes every stage for N intervals and `rows` rows per stage (no allocation when smaller).
   void reserve(int N, int rows);
-  /// The starting point from `start` (flat layout): x_0 = x̂, pushed into bounds, slacks from c.
-  void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu);
+  /// The starting point from `start` (flat layout): x_0 = x̂ (or the start's own x_0 with
+  /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
+  void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
+                  bool start_x0 = false);
   /// Values, gradients, Jacobians and (per `hessian`) second derivatives at the iterate.
   /// False when a value is not finite.
   bool evaluate(const StageOcp& ocp, HessianApproximation hessian);
@@ -81,6 +84,25 @@ class Iterate {
   /// max |Δw| / (1 + |w|): a step this small is taken without line search.
   double relativeStepSize(const std::vector<RiccatiStage>& kkt) const;
   int horizon() const { return N_; }
+  /// x_0 of the iterate (x̂, or the start's with initialise(…, start_x0)).
+  State firstState() const { return st_[0].w.head<kNx>(); }
+
+  // The SQP's view of the iterate (sqp_solver.cpp): no barrier, slacks at the rows' values.
+  /// s = c clipped into the row bounds (after evaluate()).
+  void clipSlacks();
+  /// The QP of the step at the iterate: Hessian (per stage projected onto the positive
+  /// semidefinite cone when `project`), gradient, linearised dynamics, bounds and rows, and the
+  /// iterate's multipliers as the QP's warm start.
+  void buildQp(std::vector<QpStage>& qp, bool project) const;
+  /// w += αΔw (into the bounds), the multipliers moved a fraction α to the QP's.
+  void applyQpStep(double alpha, const std::vector<QpStage>& qp);
+  /// ℓ1 infeasibility θ (defects and row violations) and objective f at w + αΔw, or at the
+  /// iterate itself for α = 0 (after evaluate()); false when not finite.
+  bool merit(const StageOcp& ocp, double alpha, const std::vector<QpStage>& qp, double& theta,
+             double& f);
+  /// ∇fᵀΔw and the largest multiplier of the QP (for the ℓ1 merit's penalty).
+  double costSlope(const std::vector<QpStage>& qp) const;
+  static double maxMultiplier(const std::vector<QpStage>& qp, int N);
 
  private:
   std::vector<Stage> st_;

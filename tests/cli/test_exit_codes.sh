@@ -57,7 +57,10 @@ expect 2 "expected key=value" -- "$Q" solve "$C/default.json" --solver ipopt --i
 expect 2 "--solver: sqpx not in" -- "$Q" solve "$C/default.json" --solver sqpx
 expect 2 "unknown option 'toll'" -- "$Q" solve "$C/default.json" --riccati toll=1 --out "$tmp/bad"
 expect 2 "--ipopt applies to --solver ipopt" -- "$Q" solve "$C/default.json" --ipopt tol=1e-4
-expect 2 "--hessian gauss-newton applies to --solver riccati" -- "$Q" fly "$C/default.json" --solver ipopt --hessian gauss-newton --out "$tmp/bad"
+expect 2 "--hessian gauss-newton applies to the riccati, sqp and rti solvers" -- "$Q" fly "$C/default.json" --solver ipopt --hessian gauss-newton --out "$tmp/bad"
+expect 2 "--sqp applies to --solver sqp or rti, not riccati" -- "$Q" solve "$C/default.json" --sqp qp_tol=1e-6 --out "$tmp/bad"
+expect 2 "--sqp rti_feedback=both: must be sensitivity or qp" -- "$Q" fly "$C/default.json" --solver rti --sqp rti_feedback=both --out "$tmp/bad"
+expect 2 "--riccati applies to --solver riccati" -- "$Q" solve "$C/default.json" --solver sqp --riccati tol=1e-4 --out "$tmp/bad"
 expect 2 "--delay 0: expected none, measured" -- "$Q" fly "$C/default.json" --delay 0 --out "$tmp/bad"
 expect 2 "--delay soon: expected none, measured" -- "$Q" verify --runs 1 --delay soon --out "$tmp/bad.jsonl"
 [ -e "$tmp/bad" ] || [ -e "$tmp/bad.jsonl" ] && { echo "FAIL: output written for a bad solver option"; fail=1; }
@@ -70,6 +73,11 @@ for f in plant.csv steps.csv summary.json path.csv plan0.csv; do [ -s "$tmp/f/$f
 head -1 "$tmp/f/plant.csv" | grep -qx 't,px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r,u1,u2,u3,u4' || { echo "FAIL: plant.csv header"; fail=1; }
 [ "$(wc -l < "$tmp/f/plant.csv")" -eq 1002 ] || { echo "FAIL: plant.csv has a row per sub-step and t = 0"; fail=1; }
 head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_arm,th_Ixx,th_Iyy,th_Izz,th_yaw_coeff,th_thrust_gain,th_drag,th_gravity,u1,u2,u3,u4,status,iterations,solve_time_s,fallback' || { echo "FAIL: steps.csv header"; fail=1; }
+# The other solvers: SQP to convergence, and RTI with its phases in steps.csv.
+expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "$tmp/sqp"
+expect 0 "phases   feedback median" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
+head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations$' || { echo "FAIL: steps.csv has no RTI phase columns"; fail=1; }
+grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys
 s = json.load(open(sys.argv[1]))

@@ -80,6 +80,16 @@ def test_fly_matches_the_program_bit_for_bit(tmp_path):
         assert summary[key] == r.summary[key], key
 
 
+def test_the_real_time_iteration_reports_its_phases():
+    c = quadnav.load_course(COURSE)
+    r = quadnav.fly(c, perturb=0.2, seed=3, solver="rti", hessian="gauss-newton")
+    assert r.success and r.summary["control"]["solver"] == "rti"
+    assert r.steps["solver_status"][1] == "rti_step"
+    assert (r.steps["qp_iterations"][1:] > 0).all()
+    assert (r.steps["feedback_s"] <= r.steps["solve_time_s"]).all()
+    assert r.summary["compute"]["feedback_p99_s"] <= r.summary["compute"]["step_max_s"]
+
+
 def test_fly_rejects_bad_options():
     c = quadnav.load_course(COURSE)
     with pytest.raises(ValueError, match="noise"):

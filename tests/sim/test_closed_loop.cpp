@@ -9,6 +9,7 @@
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
 namespace quadnav {
@@ -89,6 +90,78 @@ TEST(ClosedLoop, TheRiccatiSolverFliesTheDefaultCourseAsIpoptDoes) {
   int converged = 0;
   for (const StepLog& l : r.steps) converged += l.status == SolveStatus::kSuccess;
   EXPECT_GE(converged, 95);
+}
+
+// The real-time iteration on the same flight: one QP per step after the first full solve, each
+// step's phases and QP iterations logged, and bit-identical when repeated.
+TEST(ClosedLoop, TheRealTimeIterationFliesTheDefaultCourse) {
+  const Course c = bundledCourse("default");
+  RtiSolver a, b;
+  const Trajectory g = astarGuess(c);
+  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), g, ClosedLoopOptions{}, a);
+  EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
+  EXPECT_EQ(r.fallbacks, 0);
+  EXPECT_EQ(r.steps[0].solver_status, "converged");  // the first step: the interior point
+  for (std::size_t j = 1; j < r.steps.size(); ++j) {
+    const StepLog& l = r.steps[j];
+    EXPECT_EQ(l.solver_status, "rti_step") << "step " << j;
+    EXPECT_EQ(l.iterations, 1) << "step " << j;
+    EXPECT_GT(l.qp_iterations, 0) << "step " << j;
+    EXPECT_GT(l.prepare_s, 0.0) << "step " << j;
+    EXPECT_NEAR(l.prepare_s + l.feedback_s, l.solve_time_s, 1e-12) << "step " << j;
+  }
+  const FlightResult again = flyClosedLoop(c, perturbed(c, 11), g, ClosedLoopOptions{}, b);
+  EXPECT_EQ(r.plant.x, again.plant.x);
+}
+
+// RTI whose QP fails on chosen steps: its warm start poisoned with NaN bound multipliers, as a
+// corrupted shift would give (failure injection).
+class PoisonedRti : public OcpSolver {
+ public:
+  explicit PoisonedRti(std::vector<int> at) : at_(std::move(at)) {}
+  std::string name() const override { return "poisoned-rti"; }
+  SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
+                       const SolveRequest& req) override {
+    const int step = static_cast<int>(std::lround(p.t0() / p.sampleTime()));
+    if (!req.warm_start || !start.hasDuals() ||
+        std::find(at_.begin(), at_.end(), step) == at_.end())
+      return inner_.solveOcp(p, start, req);
+    PrimalDual bad = start;
+    bad.z_lower.setConstant(std::nan(""));
+    return inner_.solveOcp(p, bad, req);
+  }
+
+ private:
+  std::vector<int> at_;
+  RtiSolver inner_;
+};
+
+TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
+  const Course c = bundledCourse("default");
+  const Trajectory g = astarGuess(c);
+  // Without the cold retry: the step falls back to the shifted previous plan, the next one is
+  // an RTI step again from the last good solution.
+  ClosedLoopOptions o;
+  o.nmpc.cold_retry = false;
+  PoisonedRti no_retry({5, 6});
+  const FlightResult r = flyClosedLoop(c, perturbed(c, 11), g, o, no_retry);
+  for (int j : {5, 6}) {
+    EXPECT_TRUE(r.steps[j].fallback) << j;
+    EXPECT_EQ(r.steps[j].solver_status, "qp_failed") << j;
+  }
+  EXPECT_EQ(r.steps[7].solver_status, "rti_step");
+  EXPECT_FALSE(r.steps[7].fallback);
+  EXPECT_EQ(r.fallbacks, 2);
+  EXPECT_TRUE(r.verdict.success);
+  // With it (the default): the failed step is solved again cold by the interior point (within
+  // the warm iteration cap), whose answer is applied.
+  PoisonedRti retry({5});
+  const FlightResult q = flyClosedLoop(c, perturbed(c, 11), g, ClosedLoopOptions{}, retry);
+  EXPECT_FALSE(q.steps[5].fallback);
+  EXPECT_NE(q.steps[5].solver_status, "qp_failed");
+  EXPECT_NE(q.steps[5].solver_status, "rti_step");
+  EXPECT_EQ(q.steps[6].solver_status, "rti_step");
+  EXPECT_TRUE(q.verdict.success);
 }
 
 TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {

@@ -59,6 +59,10 @@ struct StepLog {
   bool measurement_rejected = false;
   int horizon = 0;
   bool deadline_miss = false;  ///< step_time_s > T_s
+  /// The part of solve_time_s that needs no measurement (RTI's preparation; 0 otherwise)
+  /// and the rest (the feedback phase: for the other solvers the whole solve).
+  double prepare_s = 0.0, feedback_s = 0.0;
+  int qp_iterations = 0;  ///< SQP and RTI: QP interior-point iterations of the step
 };
 
 struct FlightResult {

@@ -60,6 +60,10 @@ struct SolveResult {
   std::string solver_status;  ///< the backend's own word (e.g. IPOPT's return code)
   int iterations = 0;
   double solve_time_s = 0.0;  ///< wall time of the solve
+  /// Of solve_time_s, the part that needs no measurement (RTI's preparation phase; 0 for the
+  /// solvers that run whole after it).
+  double prepare_time_s = 0.0;
+  int qp_iterations = 0;  ///< SQP and RTI: interior-point iterations of their QPs
   double objective = 0.0;
   double max_constraint_violation = 0.0;  ///< on the returned point, unscaled
   PrimalDual solution;                    ///< last iterate (even when not converged)

@@ -1,0 +1,100 @@
+#pragma once
+// Sequential quadratic programming on the stage-wise problem, and the real-time iteration
+// (acados' RTI: one SQP iteration per control step, in a preparation and a feedback phase).
+// Each QP is solved by the Riccati interior point of stage_qp.hpp.
+#include <memory>
+#include <string>
+
+#include "quadnav/ocp/ocp_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/stage_qp.hpp"
+
+namespace quadnav {
+
+/// What RTI's feedback phase does once the measurement is in.
+enum class RtiFeedback {
+  kSensitivity,  ///< the QP is solved in the preparation phase for the predicted state; the
+                 ///< feedback adds its first-order change for the measured one (one Riccati
+                 ///< back-substitution with the solution's factorisation)
+  kQp,           ///< the whole QP is solved for the measured state (acados' RTI feedback)
+};
+
+/// Options of the SQP and RTI solvers (`--sqp key=value`; docs/ocp.md lists them).
+struct SqpOptions {
+  double tol = 1e-3;              ///< overall scaled KKT error (as RiccatiOptions::tol)
+  double constr_viol_tol = 1e-3;  ///< max |defect| and row violation at termination
+  double dual_inf_tol = 1e-3;     ///< max |∇L| at termination
+  double compl_inf_tol = 1e-3;    ///< max complementarity at termination
+  double qp_tol = 1e-8;           ///< the QP interior point's tolerance
+  int qp_max_iterations = 50;     ///< its iteration cap
+  /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
+  /// regularisation), every stage's block projected onto the positive semidefinite cone;
+  /// Gauss–Newton: ∇²f only (convex as it is).
+  HessianApproximation hessian = HessianApproximation::kExact;
+  RtiFeedback rti_feedback = RtiFeedback::kSensitivity;  ///< RTI only
+};
+
+/// Parses "key=value" (as given to --sqp) into `options`; throws std::invalid_argument naming
+/// the key or the value.
+void setSqpOption(SqpOptions& options, const std::string& text);
+
+/// What the last solve did, beyond SolveResult (acados' statistics).
+struct SqpStatistics {
+  int qp_iterations = 0;  ///< interior-point iterations of all its QPs
+  int qp_failures = 0;    ///< QPs that ended without a solution
+  int convexified = 0;    ///< QPs solved again with the projected Hessian
+  int line_search_trials = 0;
+  double prepare_s = 0.0;   ///< RTI: linearisation and QP set-up (before the measurement)
+  double feedback_s = 0.0;  ///< RTI: the QP with the measured state, and the step
+};
+
+/// SQP to convergence (`--solver sqp`): QPs by the Riccati interior point, an ℓ1 merit function
+/// with a backtracking (Armijo) line search, the same tolerances, caps and statuses as the
+/// interior points.
+class SqpSolver : public OcpSolver {
+ public:
+  explicit SqpSolver(SqpOptions options = {});
+  ~SqpSolver() override;
+  std::string name() const override { return "sqp"; }
+  SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                       const SolveRequest& request) override;
+  const SqpStatistics& statistics() const { return stats_; }
+
+ private:
+  struct Workspace;
+  SqpOptions options_;
+  SqpStatistics stats_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+/// The real-time iteration (`--solver rti`). A cold solve (the first step, or after reset) is
+/// the Riccati interior point to convergence; a warm one is a single full SQP step from the
+/// shifted previous solution: prepare() linearises at that guess — its stage 0 included, so it
+/// needs no measurement — and builds the QP (and with RtiFeedback::kSensitivity solves it for
+/// the predicted state x_0 of the guess); feedback() brings in the measured x̂ and takes the
+/// step. A warm step whose QP is solved returns kSuccess ("rti_step"); one whose QP fails
+/// returns kFailure, and the loop treats it as any failed solve. SolveResult::prepare_time_s
+/// holds the time outside the feedback phase (preparation, and the bookkeeping after the step).
+class RtiSolver : public OcpSolver {
+ public:
+  explicit RtiSolver(SqpOptions options = {}, RiccatiOptions first = {});
+  ~RtiSolver() override;
+  std::string name() const override { return "rti"; }
+  /// prepare() then feedback() when `request` is warm (with duals); the full solve otherwise.
+  SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                       const SolveRequest& request) override;
+  /// Linearises `problem` at `start` and builds the QP (does not read problem's x̂).
+  void prepare(const MultipleShootingProblem& problem, const PrimalDual& start);
+  /// Solves the prepared QP for the state x̂ of `problem` and takes the full step.
+  SolveResult feedback(const MultipleShootingProblem& problem);
+  const SqpStatistics& statistics() const { return stats_; }
+
+ private:
+  struct Workspace;
+  SqpOptions options_;
+  RiccatiSolver first_;
+  SqpStatistics stats_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+}  // namespace quadnav

@@ -1,0 +1,97 @@
+#pragma once
+// A convex QP with the stage structure of the multiple-shooting problem, and a primal–dual
+// interior point for it (Mehrotra's predictor–corrector, HPIPM's scheme) whose Newton steps are
+// the Riccati recursion of riccati_recursion.hpp: the QP core of the SQP and RTI solvers.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "quadnav/ocp/stage_ocp.hpp"
+#include "quadnav/solvers/riccati_recursion.hpp"
+
+namespace quadnav {
+
+/// Stage k of  min Σ_k ½ Δw_kᵀ H_k Δw_k + g_kᵀ Δw_k
+///             s.t. Δx_0 = dx0,  Δx_{k+1} = J_k Δw_k + b_k,
+///                  lo_k ≤ Δw_k ≤ hi_k,  rl_k ≤ C_k Δw_k ≤ ru_k.
+/// Entries that are not variables (free = false) stay 0; infinite bounds are none.
+struct QpStage {
+  StageMatrix H;  ///< symmetric, positive semidefinite on the free entries
+  StageVector g;
+  DynamicsJacobian J;  ///< k < N
+  State b;             ///< k < N
+  StageVector lo, hi;
+  std::array<bool, kNw> free{};
+  int m = 0;  ///< rows (C, rl, ru, yl, yu may hold more: only the first m count)
+  RowJacobian C;
+  Eigen::VectorXd rl, ru;
+  // Solution: the step, the dynamics multiplier into stage k, and the inequality multipliers
+  // (≥ 0) of the lower and upper bounds and rows.
+  StageVector dw;
+  State lambda;
+  StageVector zl, zu;
+  Eigen::VectorXd yl, yu;
+};
+
+struct QpOptions {
+  double tol = 1e-8;         ///< max residual of stationarity, equalities and every t_i z_i
+  int max_iterations = 50;   ///< interior-point iterations
+  bool warm = false;         ///< start from the multipliers already in the stages (RTI)
+  double warm_floor = 1e-4;  ///< warm multipliers and slacks are raised to at least this
+};
+
+enum class QpStatus { kSolved, kIterationCap, kFailure };
+
+struct QpResult {
+  QpStatus status = QpStatus::kFailure;
+  int iterations = 0;
+  double residual = 0.0;          ///< the largest KKT residual at the returned point
+  int regularisations = 0;        ///< Riccati sweeps redone with δ·I added
+  bool last_regularised = false;  ///< the last factorisation needed δ > 0: the QP may not be
+                                  ///< convex at the returned point
+};
+
+/// Solves the QP of stages[0..N]. Workspaces are kept for the next solve of the same size.
+class StageQpSolver {
+ public:
+  /// Sizes the workspaces for N intervals and `rows` rows per stage.
+  void reserve(int N, int rows);
+  QpResult solve(std::vector<QpStage>& stages, int N, const State& dx0, const QpOptions& options);
+  /// Factorises the Newton system at the solution of the last solve() (for sensitivity()).
+  /// False when a stage's reduced Hessian is not positive definite there.
+  bool factoriseAtSolution(const std::vector<QpStage>& stages, int N);
+  /// The first-order change of that solution when Δx_0 moves by dx0 (the tangential predictor,
+  /// with the barrier terms of the solution holding the active set): added to dw, λ and the
+  /// inequality multipliers (kept ≥ 0). O(N·n²): no factorisation.
+  void sensitivity(std::vector<QpStage>& stages, int N, const State& dx0);
+
+  /// The non-zero columns of each row of a stage's C (rows touch few of the 17 entries).
+  struct RowPattern {
+    std::vector<std::array<int, kNw>> cols;
+    std::vector<int> count;
+    void find(const QpStage& s);
+  };
+
+ private:
+  struct Ineq {  // one stage's inequalities a_iᵀΔw ≥ e_i: bounds (lower, upper), then rows
+    Eigen::VectorXd t, z, dt, dz, dt_aff, dz_aff, e, rp;
+    std::vector<int> act;  // the indices that exist (finite bound, free variable)
+    RowPattern nz;
+  };
+  int count(const QpStage& s) const { return 2 * kNw + 2 * s.m; }
+  void start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o);
+  void condense(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
+  void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
+  double maxStep(int N, bool affine) const;
+  double residuals(const std::vector<QpStage>& st, int N, const State& dx0, double& mu);
+  std::vector<Ineq> in_;
+  std::vector<RiccatiStage> kkt_;
+  std::vector<StageVector> rd_;  // stationarity residual per stage
+  double compl_ = 0.0;           // the largest t_i z_i
+  int rows_ = 0;
+};
+
+std::string toString(QpStatus s);
+
+}  // namespace quadnav

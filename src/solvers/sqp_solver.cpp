@@ -1,0 +1,331 @@
+#include "quadnav/solvers/sqp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+#include "quadnav/report/log.hpp"
+#include "riccati_iterate.hpp"
+
+namespace quadnav {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// IPOPT's filter constants (Wächter & Biegler 2006).
+constexpr double kGammaTheta = 1e-5;
+constexpr double kGammaPhi = 1e-8;
+constexpr double kSTheta = 1.1;
+constexpr double kSPhi = 2.3;
+constexpr double kEtaPhi = 1e-4;
+constexpr double kThetaMinFactor = 1e-4;
+constexpr double kAlphaMin = 1e-8;
+constexpr double kPush = 1e-8;  // the start pushed this far inside its bounds
+
+bool converged(const riccati::Errors& e, const SqpOptions& o) {
+  return e.scaled0 <= o.tol && e.primal <= o.constr_viol_tol && e.dual <= o.dual_inf_tol &&
+         e.compl0 <= o.compl_inf_tol;
+}
+
+QpOptions qpOptions(const SqpOptions& o, bool warm) {
+  QpOptions q;
+  // The QP's complementarity becomes the NLP's at the step: keep it below the NLP's tolerance.
+  q.tol = std::min(o.qp_tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
+  q.max_iterations = o.qp_max_iterations;
+  q.warm = warm;
+  return q;
+}
+
+// The result in the flat layout, with the violation measured on the flat problem.
+SolveResult result(const MultipleShootingProblem& problem, const riccati::Iterate& it,
+                   SolveStatus status, const char* word, int iterations) {
+  SolveResult out;
+  out.status = status;
+  out.solver_status = word;
+  out.iterations = iterations;
+  out.solution = it.flat(problem.stages());
+  out.objective = it.objective(problem.stages());
+  const bool finite = out.solution.z.allFinite();
+  if (!finite) out.status = SolveStatus::kFailure;
+  out.max_constraint_violation =
+      finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
+  return out;
+}
+}  // namespace
+
+void setSqpOption(SqpOptions& o, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("--sqp " + text + ": expected key=value");
+  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (key == "rti_feedback") {
+    if (value != "sensitivity" && value != "qp")
+      throw std::invalid_argument("--sqp rti_feedback=" + value + ": must be sensitivity or qp");
+    o.rti_feedback = value == "qp" ? RtiFeedback::kQp : RtiFeedback::kSensitivity;
+    return;
+  }
+  if (used != value.size() || !std::isfinite(v) || v <= 0.0)
+    throw std::invalid_argument("--sqp " + key + "=" + value + ": must be a number > 0");
+  if (key == "tol")
+    o.tol = v;
+  else if (key == "constr_viol_tol")
+    o.constr_viol_tol = v;
+  else if (key == "dual_inf_tol")
+    o.dual_inf_tol = v;
+  else if (key == "compl_inf_tol")
+    o.compl_inf_tol = v;
+  else if (key == "qp_tol")
+    o.qp_tol = v;
+  else if (key == "qp_max_iter") {
+    if (v != std::floor(v) || v > 1e6)
+      throw std::invalid_argument("--sqp qp_max_iter=" + value + ": must be a whole number > 0");
+    o.qp_max_iterations = static_cast<int>(v);
+  } else {
+    throw std::invalid_argument("--sqp " + text + ": unknown option '" + key +
+                                "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
+                                "qp_max_iter, rti_feedback)");
+  }
+}
+
+struct SqpSolver::Workspace {
+  riccati::Iterate it;
+  std::vector<QpStage> qp;
+  StageQpSolver qp_solver;
+};
+
+SqpSolver::SqpSolver(SqpOptions options) : options_(options), ws_(std::make_unique<Workspace>()) {}
+SqpSolver::~SqpSolver() = default;
+
+SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                                const SolveRequest& request) {
+  const auto t_start = Clock::now();
+  const StageOcp& ocp = problem.stages();
+  const SqpOptions& o = options_;
+  const int N = ocp.horizon();
+  Workspace& ws = *ws_;
+  riccati::Iterate& it = ws.it;
+  it.reserve(N, ocp.rowCapacity());
+  if (static_cast<int>(ws.qp.size()) < N + 1) ws.qp.resize(N + 1);
+  stats_ = {};
+  const bool exact = o.hessian == HessianApproximation::kExact;
+  it.initialise(ocp, start, request.warm_start && start.hasDuals(), kPush, 0.0);
+  auto finish = [&](SolveStatus status, const char* word, int iterations) {
+    SolveResult out = result(problem, it, status, word, iterations);
+    out.qp_iterations = stats_.qp_iterations;
+    out.solve_time_s = since(t_start);
+    return out;
+  };
+  if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number", 0);
+  it.clipSlacks();
+  double alpha_last = 0.0;
+  int qp_last = 0;
+  std::vector<std::pair<double, double>> filter;  // (θ, f) pairs the iterates must not enter
+  double theta_ref, f_ref;
+  it.merit(ocp, 0.0, ws.qp, theta_ref, f_ref);
+  theta_ref = std::max(1.0, theta_ref);
+  const double theta_max = 1e4 * theta_ref;
+  if (log::enabled(log::Level::kDebug))
+    log::debug("sqp: N = " + std::to_string(N) +
+               "\n iter      objective   inf_pr   inf_du    compl    alpha  qp");
+  for (int iter = 0;; ++iter) {
+    const riccati::Errors e = it.errors(0.0);
+    if (log::enabled(log::Level::kDebug)) {
+      char line[160];
+      std::snprintf(line, sizeof line, "sqp %4d %14.8e %8.2e %8.2e %8.2e %8.2e %3d", iter,
+                    it.objective(ocp), e.primal, e.dual, e.compl0, alpha_last, qp_last);
+      log::debug(line);
+    }
+    if (converged(e, o)) return finish(SolveStatus::kSuccess, "converged", iter);
+    if (iter >= request.max_iterations)
+      return finish(SolveStatus::kIterationCap, "iteration_cap", iter);
+
+    // The exact Hessian as it is when the QP is convex at its solution (the last Riccati
+    // factorisation needed no regularisation; earlier ones may, before the barrier terms of the
+    // active rows dominate): SQP's quadratic convergence near the solution. Otherwise the QP is
+    // solved again with every stage's block projected onto the positive semidefinite cone.
+    bool projected = false;
+    auto solveQp = [&](bool project) {
+      it.buildQp(ws.qp, project);
+      projected = project;
+      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false));
+      stats_.qp_iterations += q.iterations;
+      qp_last = q.iterations;
+      return q;
+    };
+    QpResult q = solveQp(false);
+    if (exact && (q.last_regularised || q.status != QpStatus::kSolved)) {
+      ++stats_.convexified;
+      q = solveQp(true);
+    }
+    if (q.status == QpStatus::kFailure) {
+      ++stats_.qp_failures;
+      return finish(SolveStatus::kFailure, "qp_failed", iter);
+    }
+    // Filter line search on (θ, f) (Fletcher & Leyffer; the rules of IPOPT's filter with f in
+    // place of the barrier function): a trial is taken when the filter accepts it and it reduces
+    // θ or f enough, or, switching to f when θ is small and Δw descends, by Armijo on f.
+    double theta0, f0;
+    it.merit(ocp, 0.0, ws.qp, theta0, f0);
+    double slope = it.costSlope(ws.qp);
+    if (exact && !projected && theta0 <= kThetaMinFactor * theta_ref && slope > 0.0) {
+      // Nearly feasible, and the unprojected QP's step does not descend: convexify.
+      ++stats_.convexified;
+      q = solveQp(true);
+      if (q.status == QpStatus::kFailure) {
+        ++stats_.qp_failures;
+        return finish(SolveStatus::kFailure, "qp_failed", iter);
+      }
+      slope = it.costSlope(ws.qp);
+    }
+    const double theta_min = kThetaMinFactor * theta_ref;
+    const double scale = std::max(1.0, std::abs(f0));
+    double alpha = 1.0;
+    bool accepted = false;
+    for (; !accepted && alpha >= kAlphaMin; alpha *= 0.5) {
+      ++stats_.line_search_trials;
+      double theta, f;
+      if (!it.merit(ocp, alpha, ws.qp, theta, f) || theta > theta_max) continue;
+      bool in_filter = false;
+      for (const auto& [ft, ff] : filter) in_filter = in_filter || (theta >= ft && f >= ff);
+      if (in_filter) continue;
+      const bool switching = slope < 0.0 && theta0 <= theta_min &&
+                             alpha * std::pow(-slope, kSPhi) > std::pow(theta0, kSTheta);
+      if (switching) {
+        // Near the solution the decrease falls to the round-off of f: a trial that does not
+        // raise f beyond it is taken too (else the search fails at the very end).
+        accepted = f <= f0 + kEtaPhi * alpha * slope ||
+                   (-slope <= 1e-9 * scale && f <= f0 + 1e-12 * scale);
+      } else if (theta <= (1 - kGammaTheta) * theta0 || f <= f0 - kGammaPhi * theta0) {
+        accepted = true;
+        filter.push_back({(1 - kGammaTheta) * theta0, f0 - kGammaPhi * theta0});
+      } else if (theta0 <= 1e-12 && theta <= 1e-12 && f <= f0 + 1e-12 * scale) {
+        accepted = true;  // feasible to round-off, no worse: the end game
+      }
+      if (accepted) break;
+    }
+    if (!accepted) return finish(SolveStatus::kFailure, "line_search_failed", iter);
+    alpha_last = alpha;
+    it.applyQpStep(alpha, ws.qp);
+    if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number", iter);
+    it.clipSlacks();
+  }
+}
+
+struct RtiSolver::Workspace {
+  riccati::Iterate it;
+  std::vector<QpStage> qp;
+  StageQpSolver qp_solver;
+  bool prepared = false;
+  QpResult qp_result;    // kSensitivity: the QP solved in the preparation
+  bool invalid = false;  // the linearisation was not finite
+  void reserve(const StageOcp& ocp) {
+    const int N = ocp.horizon(), rows = ocp.rowCapacity();
+    it.reserve(N, rows);
+    if (static_cast<int>(qp.size()) < N + 1) qp.resize(N + 1);
+    for (QpStage& q : qp)
+      if (q.C.rows() != rows) {
+        q.C.setZero(rows, kNw);
+        for (Eigen::VectorXd* v : {&q.rl, &q.ru, &q.yl, &q.yu}) v->setZero(rows);
+      }
+    qp_solver.reserve(N, rows);
+  }
+};
+
+RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
+    : options_(options),
+      first_([&] {
+        first.hessian = options.hessian;
+        return first;
+      }()),
+      ws_(std::make_unique<Workspace>()) {}
+RtiSolver::~RtiSolver() = default;
+
+SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
+                                const SolveRequest& request) {
+  stats_ = {};
+  if (!request.warm_start || !start.hasDuals()) {
+    SolveResult out = first_.solveOcp(problem, start, request);
+    // The RTI steps' workspaces are allocated here, with the full solve, not in the next step.
+    const auto t0 = Clock::now();
+    ws_->reserve(problem.stages());
+    out.solve_time_s += since(t0);
+    stats_.feedback_s = out.solve_time_s;
+    return out;
+  }
+  prepare(problem, start);
+  return feedback(problem);
+}
+
+void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual& start) {
+  const auto t0 = Clock::now();
+  const StageOcp& ocp = problem.stages();
+  const int N = ocp.horizon();
+  Workspace& ws = *ws_;
+  stats_ = {};
+  ws.reserve(ocp);
+  ws.it.initialise(ocp, start, start.hasDuals(), kPush, 0.0, /*start_x0=*/true);
+  ws.invalid = !ws.it.evaluate(ocp, options_.hessian);
+  if (!ws.invalid) {
+    ws.it.clipSlacks();
+    ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact);
+    if (options_.rti_feedback == RtiFeedback::kSensitivity) {
+      ws.qp_result = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(options_, true));
+      stats_.qp_iterations = ws.qp_result.iterations;
+      if (ws.qp_result.status != QpStatus::kFailure && !ws.qp_solver.factoriseAtSolution(ws.qp, N))
+        ws.qp_result.status = QpStatus::kFailure;
+    }
+  }
+  ws.prepared = true;
+  stats_.prepare_s = since(t0);
+}
+
+SolveResult RtiSolver::feedback(const MultipleShootingProblem& problem) {
+  const auto t0 = Clock::now();
+  Workspace& ws = *ws_;
+  if (!ws.prepared) throw std::logic_error("RtiSolver::feedback before prepare");
+  ws.prepared = false;
+  const StageOcp& ocp = problem.stages();
+  const int N = ocp.horizon();
+  SolveStatus status = SolveStatus::kFailure;
+  const char* word = "invalid_number";
+  if (!ws.invalid) {
+    // The measured state enters only here: Δx_0 = x̂ − x_0 of the linearisation point.
+    const State dx0 = ocp.initialState() - ws.it.firstState();
+    QpResult q = ws.qp_result;
+    if (options_.rti_feedback == RtiFeedback::kQp) {
+      q = ws.qp_solver.solve(ws.qp, N, dx0, qpOptions(options_, true));
+      stats_.qp_iterations = q.iterations;
+    } else if (q.status != QpStatus::kFailure) {
+      ws.qp_solver.sensitivity(ws.qp, N, dx0);
+    }
+    if (q.status == QpStatus::kFailure) {
+      ++stats_.qp_failures;
+      word = "qp_failed";
+    } else {
+      ws.it.applyQpStep(1.0, ws.qp);
+      status = q.status == QpStatus::kSolved ? SolveStatus::kSuccess : SolveStatus::kIterationCap;
+      word = q.status == QpStatus::kSolved ? "rti_step" : "qp_iteration_cap";
+    }
+  }
+  stats_.feedback_s = since(t0);  // u_0 is known from here on
+  SolveResult out = result(problem, ws.it, status, word, 1);
+  out.qp_iterations = stats_.qp_iterations;
+  out.solve_time_s = stats_.prepare_s + since(t0);
+  out.prepare_time_s = out.solve_time_s - stats_.feedback_s;
+  return out;
+}
+
+}  // namespace quadnav

@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "quadnav/ocp/open_loop.hpp"
+#include "quadnav/ocp/solution_check.hpp"
+#include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
+#include "tests/bundled_courses.hpp"
+
+namespace quadnav {
+namespace {
+
+using testing::astarGuess;
+using testing::bundledCourse;
+
+SqpOptions tight() {
+  SqpOptions o;
+  for (const char* kv :
+       {"tol=1e-8", "constr_viol_tol=1e-8", "dual_inf_tol=1e-8", "compl_inf_tol=1e-8"})
+    setSqpOption(o, kv);
+  return o;
+}
+
+class SqpCourse : public ::testing::TestWithParam<const char*> {};
+
+// From the A* guess on every bundled course: converged, and the plan holds when re-simulated
+// densely.
+TEST_P(SqpCourse, ConvergesFromTheAstarGuessAndHoldsOnDenseResimulation) {
+  const Course c = bundledCourse(GetParam());
+  SqpSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_GT(s.result.qp_iterations, s.result.iterations);
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Courses, SqpCourse,
+                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
+
+IpoptSolver tightIpopt() {
+  IpoptSettings s = defaultIpoptSettings();
+  for (const char* k : {"tol", "constr_viol_tol", "dual_inf_tol", "compl_inf_tol"})
+    s.options.push_back({k, "1e-8"});
+  s.options.push_back({"acceptable_iter", "0"});
+  return IpoptSolver(s);
+}
+
+// Where SQP and IPOPT stop in the same local optimum at tight tolerances (the maze), the
+// objectives agree.
+TEST(SqpSolver, TightTolerancesReachIpoptsObjectiveOnTheMaze) {
+  const Course c = bundledCourse("maze");
+  const Trajectory g = astarGuess(c);
+  SqpSolver sqp(tight());
+  IpoptSolver ipopt = tightIpopt();
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, sqp, 1000);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, ipopt, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  ASSERT_TRUE(b.result.converged()) << b.result.solver_status;
+  EXPECT_NEAR(a.result.objective, b.result.objective, 1e-4 * std::abs(b.result.objective));
+  EXPECT_LT(a.result.max_constraint_violation, 1e-7);
+}
+
+// Where they do not (the default course: 4.8916 against IPOPT's 4.8604), SQP's point is a
+// local optimum in its own right: IPOPT warm started there (primal and dual) stays there.
+TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
+  const Course c = bundledCourse("default");
+  SqpSolver sqp(tight());
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, astarGuess(c), sqp, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  IpoptSolver ipopt = tightIpopt();
+  const SolveResult b = ipopt.solveOcp(p, a.result.solution, SolveRequest{1000, true});
+  ASSERT_TRUE(b.converged()) << b.solver_status;
+  EXPECT_NEAR(a.result.objective, b.objective, 1e-6 * std::abs(a.result.objective));
+  EXPECT_LT(b.iterations, 10);
+}
+
+TEST(SqpSolver, GaussNewtonConvergesToTheExactHessiansPoint) {
+  const Course c = bundledCourse("rotated");
+  const Trajectory g = astarGuess(c);
+  SqpOptions gn = tight();
+  gn.hessian = HessianApproximation::kGaussNewton;
+  SqpSolver exact(tight()), approx(gn);
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, exact, 1000);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, approx, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  ASSERT_EQ(b.result.status, SolveStatus::kSuccess) << b.result.solver_status;
+  EXPECT_NEAR(a.result.objective, b.result.objective, 1e-6 * std::abs(a.result.objective));
+}
+
+TEST(SqpSolver, IterationCapReturnsTheLastIterate) {
+  const Course c = bundledCourse("maze");
+  SqpSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 2);
+  EXPECT_EQ(s.result.status, SolveStatus::kIterationCap);
+  EXPECT_EQ(s.result.iterations, 2);
+  EXPECT_TRUE(s.result.solution.z.allFinite());
+}
+
+TEST(SqpSolver, RepeatedSolvesAreBitIdentical) {
+  const Course c = bundledCourse("narrow10");
+  const Trajectory g = astarGuess(c);
+  SqpSolver a, b;
+  const OpenLoopSolution x = solveOpenLoop(c, OcpOptions{}, g, a, 200);
+  const OpenLoopSolution y = solveOpenLoop(c, OcpOptions{}, g, b, 200);
+  const OpenLoopSolution z = solveOpenLoop(c, OcpOptions{}, g, a, 200);  // reused workspaces
+  EXPECT_EQ(x.result.solution.z, y.result.solution.z);
+  EXPECT_EQ(x.result.solution.z, z.result.solution.z);
+}
+
+TEST(SqpSolver, OptionsAreValidatedByName) {
+  SqpOptions o;
+  setSqpOption(o, "qp_tol=1e-6");
+  setSqpOption(o, "qp_max_iter=12");
+  setSqpOption(o, "rti_feedback=qp");
+  EXPECT_EQ(o.qp_tol, 1e-6);
+  EXPECT_EQ(o.qp_max_iterations, 12);
+  EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
+  for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
+                          "rti_feedback=both", "nonsense=1"})
+    EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
+}
+
+// One RTI step from a converged solution for a nearby measured state: the tangential
+// predictor's input is the fully solved QP's up to second-order terms.
+TEST(RtiSolver, SensitivityFeedbackAgreesWithTheFullQpToSecondOrder) {
+  const Course c = bundledCourse("default");
+  const Trajectory g = astarGuess(c);
+  MultipleShootingProblem p(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  RiccatiSolver full;
+  SolveResult converged = full.solveOcp(p, PrimalDual{p.pack(g), {}, {}, {}}, {200, false});
+  ASSERT_TRUE(converged.converged());
+  State x = c.start.state();
+  x[kVx] += 0.02;
+  x[kPz] -= 0.01;
+  p.configure(N, 0.0, x, c.vehicle.params);
+  SqpOptions qp;
+  qp.rti_feedback = RtiFeedback::kQp;
+  RtiSolver sens, exact(qp);
+  const SolveRequest warm{20, true};
+  const SolveResult a = sens.solveOcp(p, converged.solution, warm);
+  const SolveResult b = exact.solveOcp(p, converged.solution, warm);
+  ASSERT_EQ(a.status, SolveStatus::kSuccess) << a.solver_status;
+  ASSERT_EQ(b.status, SolveStatus::kSuccess) << b.solver_status;
+  EXPECT_EQ(a.solver_status, "rti_step");
+  EXPECT_GT(a.prepare_time_s, 0.0);
+  EXPECT_LE(a.prepare_time_s, a.solve_time_s);
+  const Trajectory ta = p.unpack(a.solution.z), tb = p.unpack(b.solution.z);
+  const Trajectory t0 = p.unpack(converged.solution.z);
+  const double moved = (tb.u[0] - t0.u[0]).cwiseAbs().maxCoeff();
+  EXPECT_GT(moved, 1e-4);
+  EXPECT_LT((ta.u[0] - tb.u[0]).cwiseAbs().maxCoeff(), 0.05 * moved);
+  EXPECT_LT((ta.x[0] - x).cwiseAbs().maxCoeff(), 1e-12);  // the plan starts at x̂
+}
+
+// A QP that fails (here: non-finite warm-start multipliers, as a corrupted shift would give)
+// is a failed solve: status kFailure, "qp_failed", the loop's fallback takes over.
+TEST(RtiSolver, AFailedQpIsAFailedSolve) {
+  const Course c = bundledCourse("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  RiccatiSolver full;
+  SolveResult converged =
+      full.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}}, {200, false});
+  ASSERT_TRUE(converged.converged());
+  PrimalDual poisoned = converged.solution;
+  poisoned.z_lower[kNw * 3 + kNx] = std::nan("");
+  SqpOptions gn;
+  gn.hessian = HessianApproximation::kGaussNewton;  // the multipliers reach only the QP
+  RtiSolver rti(gn);
+  const SolveResult r = rti.solveOcp(p, poisoned, {20, true});
+  EXPECT_EQ(r.status, SolveStatus::kFailure);
+  EXPECT_EQ(r.solver_status, "qp_failed");
+  EXPECT_EQ(rti.statistics().qp_failures, 1);
+  // The next step, from a sound start, is an RTI step again.
+  EXPECT_EQ(rti.solveOcp(p, converged.solution, {20, true}).solver_status, "rti_step");
+}
+
+}  // namespace
+}  // namespace quadnav

@@ -1,0 +1,241 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "quadnav/solvers/stage_qp.hpp"
+
+namespace quadnav {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A random strictly convex QP of N intervals, feasible by construction (every bound and row
+// holds with room at a random point w̄ that satisfies the dynamics from dx0): random Hessians,
+// dynamics, bounds on the inputs and the slack and on one state, two rows per stage (one of
+// them two-sided), a gradient large enough that some inequalities are active. Stage N's
+// controls are not variables.
+std::vector<QpStage> randomQp(int N, std::uint64_t seed, int rows = 2,
+                              const State& dx0 = State::Zero()) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-0.1, 0.2);
+  std::vector<QpStage> st(N + 1);
+  std::vector<StageVector> bar(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    bar[k] =
+        StageVector::NullaryExpr([&](Eigen::Index i) { return i < kNx ? 0.1 * n(rng) : u(rng); });
+    if (k == 0) bar[k].head<kNx>() = dx0;
+    if (k == N) bar[k].tail<kNv>().setZero();
+  }
+  for (int k = 0; k <= N; ++k) {
+    QpStage& s = st[k];
+    StageMatrix L = StageMatrix::NullaryExpr([&](Eigen::Index, Eigen::Index) { return n(rng); });
+    s.H = 0.1 * L * L.transpose() + 0.5 * StageMatrix::Identity();
+    s.g = StageVector::NullaryExpr([&](Eigen::Index) { return 3.0 * n(rng); });
+    s.J = DynamicsJacobian::NullaryExpr([&](Eigen::Index, Eigen::Index) { return 0.3 * n(rng); });
+    s.J.leftCols<kNx>() += Eigen::Matrix<double, kNx, kNx>::Identity();
+    if (k < N) s.b = bar[k + 1].head<kNx>() - s.J * bar[k];
+    s.lo.setConstant(-kInf);
+    s.hi.setConstant(kInf);
+    for (int i = 0; i < kNw; ++i) s.free[i] = !(k == 0 && i < kNx) && !(k == N && i >= kNx);
+    for (int i = kNx; i < kNw; ++i)
+      if (s.free[i]) s.lo[i] = -0.2, s.hi[i] = 0.3;
+    if (k > 0) s.lo[0] = bar[k][0] - 0.3;  // a state bound
+    s.m = rows;
+    s.C = RowJacobian::Zero(rows + 1, kNw);  // one row more than used, as the workspaces have
+    s.rl.setConstant(rows + 1, -kInf);
+    s.ru.setConstant(rows + 1, kInf);
+    s.yl.setZero(rows + 1);
+    s.yu.setZero(rows + 1);
+    for (int r = 0; r < rows; ++r)
+      for (int j : {0, 1, 2, kNx + r}) s.C(r, j) = n(rng);
+    const Eigen::VectorXd c = s.C * bar[k];
+    if (rows > 0) s.rl[0] = c[0] - 0.1, s.ru[0] = c[0] + 0.1;
+    if (rows > 1) s.rl[1] = c[1] - 0.05;
+  }
+  return st;
+}
+
+struct Kkt {
+  double stationarity = 0, primal = 0, complementarity = 0, min_multiplier = 0, max_multiplier = 0;
+};
+
+// The KKT conditions of the QP, computed here independently of the solver's own residuals.
+Kkt kkt(const std::vector<QpStage>& st, int N, const State& dx0) {
+  Kkt e;
+  auto pair = [&](double z, double slack) {
+    e.complementarity = std::max(e.complementarity, std::abs(z * slack));
+    e.min_multiplier = std::min(e.min_multiplier, z);
+    e.max_multiplier = std::max(e.max_multiplier, z);
+    e.primal = std::max(e.primal, -slack);
+  };
+  e.primal = (st[0].dw.head<kNx>() - dx0).cwiseAbs().maxCoeff();
+  for (int k = 0; k <= N; ++k) {
+    const QpStage& s = st[k];
+    StageVector r = s.H * s.dw + s.g - s.zl + s.zu;
+    r.head<kNx>() -= s.lambda;
+    if (k < N) {
+      r += s.J.transpose() * st[k + 1].lambda;
+      e.primal =
+          std::max(e.primal, (s.J * s.dw + s.b - st[k + 1].dw.head<kNx>()).cwiseAbs().maxCoeff());
+    }
+    const Eigen::VectorXd c = s.C.topRows(s.m) * s.dw;
+    r += s.C.topRows(s.m).transpose() * (s.yu.head(s.m) - s.yl.head(s.m));
+    for (int i = 0; i < kNw; ++i) {
+      if (!s.free[i]) continue;
+      e.stationarity = std::max(e.stationarity, std::abs(r[i]));
+      if (std::isfinite(s.lo[i])) pair(s.zl[i], s.dw[i] - s.lo[i]);
+      if (std::isfinite(s.hi[i])) pair(s.zu[i], s.hi[i] - s.dw[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (std::isfinite(s.rl[i])) pair(s.yl[i], c[i] - s.rl[i]);
+      if (std::isfinite(s.ru[i])) pair(s.yu[i], s.ru[i] - c[i]);
+    }
+  }
+  return e;
+}
+
+class StageQpRandom : public ::testing::TestWithParam<int> {};
+
+// A convex QP's KKT point is its solution: checking the conditions checks the answer.
+TEST_P(StageQpRandom, SolutionSatisfiesTheKktConditionsWithActiveInequalities) {
+  const int N = GetParam();
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const State dx0 = State::Constant(0.2);
+    std::vector<QpStage> st = randomQp(N, seed, 2, dx0);
+    StageQpSolver solver;
+    const QpResult r = solver.solve(st, N, dx0, QpOptions{});
+    ASSERT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
+    const Kkt e = kkt(st, N, dx0);
+    EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
+    EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+    EXPECT_GT(e.max_multiplier, 1e-2) << "seed " << seed << ": no inequality is active";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Horizons, StageQpRandom, ::testing::Values(1, 3, 12));
+
+TEST(StageQp, WithoutInequalitiesItIsTheRiccatiSolve) {
+  const int N = 6;
+  std::vector<QpStage> st = randomQp(N, 3, 0);
+  std::vector<RiccatiStage> ric(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    QpStage& s = st[k];
+    s.lo.setConstant(-kInf);
+    s.hi.setConstant(kInf);
+    ric[k].H = s.H;
+    ric[k].g = s.g;
+    ric[k].J = s.J;
+    ric[k].b = s.b;
+  }
+  for (int i = kNx; i < kNw; ++i) {  // stage N's controls are no variables: identity rows
+    ric[N].H.row(i).setZero();
+    ric[N].H.col(i).setZero();
+    ric[N].H(i, i) = 1.0;
+    ric[N].g[i] = 0.0;
+  }
+  const State dx0 = State::Constant(-0.1);
+  ASSERT_LT(riccatiSolve(ric, N, dx0, 0.0), 0);
+  StageQpSolver solver;
+  ASSERT_EQ(solver.solve(st, N, dx0, QpOptions{}).status, QpStatus::kSolved);
+  for (int k = 0; k <= N; ++k) {
+    EXPECT_LT((st[k].dw - ric[k].dw).cwiseAbs().maxCoeff(), 1e-9) << "stage " << k;
+    EXPECT_LT((st[k].lambda - ric[k].lambda).cwiseAbs().maxCoeff(), 1e-9) << "stage " << k;
+  }
+}
+
+// The tangential predictor: for a small move of x_0 the solution's first-order change equals
+// the re-solved QP's up to second-order terms (the active set does not change).
+TEST(StageQp, SensitivityPredictsTheSolutionForANearbyInitialState) {
+  const int N = 8;
+  std::vector<QpStage> base = randomQp(N, 5);
+  StageQpSolver solver;
+  QpOptions o;
+  o.tol = 1e-9;
+  std::vector<QpStage> predicted = base;
+  const QpResult r0 = solver.solve(predicted, N, State::Zero(), o);
+  ASSERT_EQ(r0.status, QpStatus::kSolved) << r0.iterations << " " << r0.residual;
+  const std::vector<QpStage> at_zero = predicted;
+  ASSERT_TRUE(solver.factoriseAtSolution(predicted, N));
+  const State dx0 = State::LinSpaced(-1e-3, 1e-3);
+  solver.sensitivity(predicted, N, dx0);
+  std::vector<QpStage> exact = base;
+  ASSERT_EQ(solver.solve(exact, N, dx0, o).status, QpStatus::kSolved);
+  double change = 0.0, error = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    change = std::max(change, (exact[k].dw - at_zero[k].dw).cwiseAbs().maxCoeff());
+    error = std::max(error, (exact[k].dw - predicted[k].dw).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(change, 1e-5);
+  EXPECT_LT(error, 1e-2 * change);
+}
+
+// The QP of the next SQP iteration, as RTI builds it: linearised at w + Δw, so its solution
+// moves to Δw = 0 (bounds, rows, gradient and defects shifted), with the same multipliers.
+void recentre(std::vector<QpStage>& st, int N) {
+  for (int k = 0; k <= N; ++k) {
+    QpStage& s = st[k];
+    const Eigen::VectorXd c = s.C.topRows(s.m) * s.dw;
+    s.lo -= s.dw;
+    s.hi -= s.dw;
+    s.rl.head(s.m) -= c;
+    s.ru.head(s.m) -= c;
+    s.g += s.H * s.dw;
+    if (k < N) s.b += s.J * s.dw - st[k + 1].dw.head<kNx>();
+  }
+}
+
+TEST(StageQp, WarmStartFromTheLastMultipliersTakesFewerIterations) {
+  const int N = 12;
+  std::vector<QpStage> st = randomQp(N, 7);
+  StageQpSolver solver;
+  const QpResult cold = solver.solve(st, N, State::Zero(), QpOptions{});
+  ASSERT_EQ(cold.status, QpStatus::kSolved);
+  recentre(st, N);
+  for (QpStage& s : st) s.b.array() += 1e-3;  // the next step's QP is a little different
+  std::vector<QpStage> again = st;
+  QpOptions warm;
+  warm.warm = true;
+  const QpResult w = solver.solve(st, N, State::Zero(), warm);
+  ASSERT_EQ(w.status, QpStatus::kSolved);
+  EXPECT_LT(kkt(st, N, State::Zero()).stationarity, 1e-7);
+  const QpResult c = solver.solve(again, N, State::Zero(), QpOptions{});
+  EXPECT_LT(w.iterations, c.iterations);
+}
+
+TEST(StageQp, NonFiniteDataIsAFailureNotAnAnswer) {
+  const int N = 3;
+  std::vector<QpStage> st = randomQp(N, 2);
+  st[2].g[kNx] = std::nan("");
+  StageQpSolver solver;
+  EXPECT_EQ(solver.solve(st, N, State::Zero(), QpOptions{}).status, QpStatus::kFailure);
+}
+
+TEST(StageQp, AnInfeasibleQpEndsWithoutASolution) {
+  const int N = 4;
+  std::vector<QpStage> st = randomQp(N, 6);
+  st[2].lo[kNx] = 0.4;  // above its upper bound 0.3
+  StageQpSolver solver;
+  QpOptions o;
+  o.max_iterations = 200;
+  EXPECT_NE(solver.solve(st, N, State::Zero(), o).status, QpStatus::kSolved);
+}
+
+TEST(StageQp, AnIterationCapIsReportedAsSuch) {
+  const int N = 5;
+  std::vector<QpStage> st = randomQp(N, 4);
+  StageQpSolver solver;
+  QpOptions o;
+  o.max_iterations = 2;
+  const QpResult r = solver.solve(st, N, State::Zero(), o);
+  EXPECT_EQ(r.status, QpStatus::kIterationCap);
+  EXPECT_EQ(r.iterations, 2);
+  EXPECT_GT(r.residual, o.tol);
+}
+
+}  // namespace
+}  // namespace quadnav
