@@ -47,6 +47,7 @@ add_library(quadnav_core
   src/model/discrete_derivatives.cpp
   src/course/course.cpp
   src/course/course_reader.cpp
+  src/course/json_reader.cpp
   src/course/geometry.cpp
   src/course/trajectory_check.cpp
   src/course/generator.cpp
@@ -63,12 +64,14 @@ add_library(quadnav_core
   src/solvers/nlp.cpp
   src/solvers/riccati_recursion.cpp
   src/solvers/riccati_iterate.cpp
+  src/solvers/riccati_iterate_sqp.cpp
+  src/solvers/riccati_iterate_layout.cpp
   src/solvers/riccati_solver.cpp
   src/solvers/stage_qp.cpp
   src/solvers/sqp_solver.cpp
   src/report/files.cpp
   src/report/csv.cpp
-  src/report/log.cpp
+  src/common/log.cpp
   src/report/html_page.cpp
   src/report/flight_report.cpp
   src/report/batch_report.cpp
@@ -102,6 +105,8 @@ add_executable(quadnav
   app/cmd_fly.cpp
   app/cmd_generate.cpp
   app/cmd_verify.cpp
+  app/verify_results.cpp
+  app/process_pool.cpp
   app/cmd_report.cpp
   app/limits.cpp
   app/validators.cpp

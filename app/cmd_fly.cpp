@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -50,11 +51,8 @@ std::string defaultCoursePath() {
   return std::string(QUADNAV_SOURCE_DIR) + "/courses/default.json";
 }
 
-int runFly(FlyArgs a) {
-  applyLogLevel(a.control);
-  if (a.course.empty()) a.course = defaultCoursePath();
-  const Course c = loadLimitedCourse(a.course);
-  if (a.out.empty()) a.out = "quadnav-out/" + c.name;
+// The closed loop's options from the arguments (a UsageError for a bad one).
+ClosedLoopOptions flightOptions(const FlyArgs& a) {
   ClosedLoopOptions opt;
   applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
@@ -62,48 +60,23 @@ int runFly(FlyArgs a) {
   opt.seed = a.seed;
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
-  const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
-  prepareOutputDirectory(a.out, {"plant.csv", "steps.csv", "summary.json", "path.csv", "plan0.csv",
-                                 "course.json", "report.html", "overview.svg"});
-  // Looked up before flying, so a missing installation is said at once; the flight still runs.
-  std::optional<ReportAssets> assets;
-  if (!a.no_report) try {
-      assets = loadReportAssets();
-    } catch (const std::runtime_error& e) {
-      std::cerr << "warning: no report will be written: " << e.what() << "\n";
-    }
+  return opt;
+}
 
-  const Params truth = flightParams(c, a.perturb, a.perturb_gravity, a.seed);
-
+// Progress on a terminal only (step k/N, elapsed, ETA), on one line rewritten in place.
+std::function<void(int, int)> progressLine() {
+  if (isatty(STDERR_FILENO) == 0) return {};
   const auto t0 = std::chrono::steady_clock::now();
-  PlanResult plan;
-  Trajectory guess;
-  std::string why;
-  if (!firstGuess(c, a.control, plan, guess, why)) {
-    std::cerr << a.course << ": " << why << "\n";
-    return kExitMissionFailed;
-  }
-  const double plan_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
-              c.name.c_str(), c.timing.totalSteps(), c.timing.sample_time,
-              a.perturb >= 0
-                  ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
-                  : (c.has_true_vehicle ? "course true_vehicle" : "none"),
-              static_cast<unsigned long long>(a.seed), a.noise.c_str());
-  std::fflush(stdout);
-  // Progress on a terminal only (step k/N, elapsed, ETA), on one line rewritten in place.
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  const auto t_flight = std::chrono::steady_clock::now();
-  if (tty)
-    opt.progress = [&](int k, int n) {
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_flight).count();
-      std::fprintf(stderr, "\rflying   step %d/%d, %.1f s elapsed, ETA %.1f s   ", k, n, el,
-                   el / k * (n - k));
-      if (k == n) std::fprintf(stderr, "\r%70s\r", "");
-    };
-  const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
+  return [t0](int k, int n) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\rflying   step %d/%d, %.1f s elapsed, ETA %.1f s   ", k, n, el,
+                 el / k * (n - k));
+    if (k == n) std::fprintf(stderr, "\r%70s\r", "");
+  };
+}
+
+// What summary.json says about the run's set-up.
+FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double plan_s) {
   FlightSetup setup;
   setup.course_file = a.course;
   setup.perturb = a.perturb;
@@ -113,7 +86,7 @@ int runFly(FlyArgs a) {
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   setup.control = {{"solver", a.control.solver},
-                   {"hessian", a.control.solver != "ipopt" ? nlohmann::json(a.control.hessian)
+                   {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
                                                            : nlohmann::json(nullptr)},
                    {"delay", a.control.delay},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
@@ -121,12 +94,17 @@ int runFly(FlyArgs a) {
                    {"guess", a.control.guess},
                    {"horizon", a.control.horizon},
                    {"estimator", !a.no_estimator}};
-  const nlohmann::json summary = flightSummary(c, r, setup);
+  return setup;
+}
+
+// The console summary of a flight.
+void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt,
+                 const FlightResult& r, const nlohmann::json& summary, double plan_s) {
   const nlohmann::json& cs = summary["compute"];
   const FlightVerdict& v = r.verdict;
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
+  const Params& truth = r.true_params;
 
-  // Console summary.
   if (v.success)
     std::printf("result   SUCCESS: reached at t = %.2f s, held through %.2f s\n", *v.reached_at_s,
                 c.timing.target_time + c.timing.hold_time);
@@ -142,13 +120,14 @@ int runFly(FlyArgs a) {
       cs["total_s"].get<double>(), plan_s, 1e3 * cs["step_median_s"].get<double>(),
       1e3 * cs["step_p99_s"].get<double>(), 1e3 * cs["step_max_s"].get<double>(), r.fallbacks,
       r.capped_applied);
-  std::printf("solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
-              a.control.solver.c_str(),
-              a.control.solver != "ipopt" ? (", " + a.control.hessian + " Hessian").c_str() : "",
-              a.control.delay.c_str(), r.deadline_misses, static_cast<int>(r.steps.size()),
-              opt.delay == DelayMode::kMeasured
-                  ? " (measured delay: the flight depends on this machine's timing)"
-                  : "");
+  std::printf(
+      "solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
+      a.control.solver.c_str(),
+      a.control.solver != "ipopt" ? (", " + hessianFor(a.control) + " Hessian").c_str() : "",
+      a.control.delay.c_str(), r.deadline_misses, static_cast<int>(r.steps.size()),
+      opt.delay == DelayMode::kMeasured
+          ? " (measured delay: the flight depends on this machine's timing)"
+          : "");
   if (a.control.solver == "rti" || a.control.solver == "sqp") {
     std::vector<double> prep, qp;
     for (const StepLog& l : r.steps) {
@@ -180,25 +159,70 @@ int runFly(FlyArgs a) {
       "%.3g\n",
       pe["one_step"]["estimated"].get<double>(), pe["one_step"]["nominal"].get<double>(),
       pe["one_second"]["estimated"].get<double>(), pe["one_second"]["nominal"].get<double>());
+}
 
-  // Files.
+// The run's files (docs/spec/outputs.md), each written whole.
+void writeFlightFiles(const std::string& out, const Course& c, const FlightResult& r,
+                      const PlanResult& plan, const nlohmann::json& summary) {
   std::vector<double> tp(r.first_plan.x.size());
   for (std::size_t k = 0; k < tp.size(); ++k) tp[k] = k * r.first_plan.dt;
-  writeFileAtomic(a.out + "/plant.csv", stateInputCsv(r.plant.t, r.plant.x, r.plant.u));
-  writeFileAtomic(a.out + "/steps.csv", stepsCsv(r));
-  writeFileAtomic(a.out + "/plan0.csv", stateInputCsv(tp, r.first_plan.x, r.first_plan.u));
-  writeFileAtomic(a.out + "/path.csv", pointsCsv(plan.path));
-  writeFileAtomic(a.out + "/course.json", courseToJson(c).dump(2) + "\n");
-  writeFileAtomic(a.out + "/summary.json", summary.dump(2) + "\n");
+  writeFileAtomic(out + "/plant.csv", stateInputCsv(r.plant.t, r.plant.x, r.plant.u));
+  writeFileAtomic(out + "/steps.csv", stepsCsv(r));
+  writeFileAtomic(out + "/plan0.csv", stateInputCsv(tp, r.first_plan.x, r.first_plan.u));
+  writeFileAtomic(out + "/path.csv", pointsCsv(plan.path));
+  writeFileAtomic(out + "/course.json", courseToJson(c).dump(2) + "\n");
+  writeFileAtomic(out + "/summary.json", summary.dump(2) + "\n");
   std::printf(
       "wrote    %s/{plant.csv, steps.csv, summary.json, path.csv, plan0.csv, course.json}\n",
-      a.out.c_str());
+      out.c_str());
+}
+
+int runFly(FlyArgs a) {
+  applyLogLevel(a.control);
+  if (a.course.empty()) a.course = defaultCoursePath();
+  const Course c = loadLimitedCourse(a.course);
+  if (a.out.empty()) a.out = "quadnav-out/" + c.name;
+  ClosedLoopOptions opt = flightOptions(a);
+  const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
+  prepareOutputDirectory(a.out, {"plant.csv", "steps.csv", "summary.json", "path.csv", "plan0.csv",
+                                 "course.json", "report.html", "overview.svg"});
+  // Looked up before flying, so a missing installation is said at once; the flight still runs.
+  std::optional<ReportAssets> assets;
+  if (!a.no_report) try {
+      assets = loadReportAssets();
+    } catch (const std::runtime_error& e) {
+      std::cerr << "warning: no report will be written: " << e.what() << "\n";
+    }
+  const Params truth = flightParams(c, a.perturb, a.perturb_gravity, a.seed);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult plan;
+  Trajectory guess;
+  std::string why;
+  if (!firstGuess(c, a.control, plan, guess, why)) {
+    std::cerr << a.course << ": " << why << "\n";
+    return kExitMissionFailed;
+  }
+  const double plan_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
+              c.name.c_str(), c.timing.totalSteps(), c.timing.sample_time,
+              a.perturb >= 0
+                  ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
+                  : (c.has_true_vehicle ? "course true_vehicle" : "none"),
+              static_cast<unsigned long long>(a.seed), a.noise.c_str());
+  std::fflush(stdout);
+  opt.progress = progressLine();
+  const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
+  const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, plan_s));
+  printFlight(c, a, opt, r, summary, plan_s);
+  writeFlightFiles(a.out, c, r, plan, summary);
   if (assets) {
     writeFlightReport(a.out, *assets);
     std::printf("report   %s/report.html (overview image %s/overview.svg)\n", a.out.c_str(),
                 a.out.c_str());
   }
-  return v.success ? kExitOk : kExitMissionFailed;
+  return r.verdict.success ? kExitOk : kExitMissionFailed;
 }
 
 }  // namespace

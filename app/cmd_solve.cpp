@@ -70,7 +70,7 @@ int runSolve(const SolveArgs& a) {
     for (std::size_t k = 0; k < t.size(); ++k) t[k] = k * sol.dt;
     SolveSetup setup;
     setup.solver = a.control.solver;
-    setup.hessian = a.control.hessian;
+    setup.hessian = hessianFor(a.control);
     setup.guess = a.control.guess;
     setup.effort_weight = nopt.ocp.effort_weight;
     if (a.control.guess == "astar") setup.plan = &plan;

@@ -1,7 +1,5 @@
 // `quadnav verify --runs N [...] --out results.jsonl`: seeded Monte Carlo on random courses, each
 // run in its own process (a crash never stops the batch), J at a time; `--merge` combines shards.
-#include <poll.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,14 +17,16 @@
 #include "commands.hpp"
 #include "control_options.hpp"
 #include "limits.hpp"
+#include "process_pool.hpp"
+#include "quadnav/common/log.hpp"
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/course/generator.hpp"
 #include "quadnav/report/batch_report.hpp"
 #include "quadnav/report/files.hpp"
 #include "quadnav/report/html_page.hpp"
-#include "quadnav/report/log.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 #include "validators.hpp"
+#include "verify_results.hpp"
 
 namespace quadnav::app {
 
@@ -62,7 +62,7 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
          << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise
          << (a.control.guess != "astar" ? " --guess " + a.control.guess : "")
          << (a.control.solver != "riccati" ? " --solver " + a.control.solver : "")
-         << (a.control.hessian != "exact" ? " --hessian " + a.control.hessian : "")
+         << (!a.control.hessian.empty() ? " --hessian " + a.control.hessian : "")
          << (a.control.delay != "none" ? " --delay " + a.control.delay : "");
   return replay.str();
 }
@@ -146,106 +146,6 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   return line;
 }
 
-void printSummary(const std::vector<json>& lines) {
-  int feasible = 0, ok = 0, crashed = 0;
-  std::map<std::string, int> reasons;
-  std::vector<double> totals, p99s;
-  int fallbacks = 0, misses = 0, steps = 0;
-  for (const auto& l : lines) {
-    if (l.value("crashed", false)) ++crashed;
-    if (!l.value("feasible", false)) {
-      if (!l.value("crashed", false)) ++reasons["infeasible (not counted)"];
-      continue;
-    }
-    ++feasible;
-    if (l.value("success", false)) ++ok;
-    for (const auto& f : l.value("failures", json::array()))
-      ++reasons[failureReason(f.get<std::string>())];
-    if (l.contains("compute")) {
-      const json& c = l["compute"];
-      if (c.contains("total_s")) totals.push_back(c["total_s"].get<double>());
-      if (c.contains("step_p99_s")) p99s.push_back(c["step_p99_s"].get<double>());
-      fallbacks += c.value("fallbacks", 0);
-      misses += c.value("deadline_misses", 0);
-      steps += c.value("steps", 0);
-    }
-  }
-  const auto [lo, hi] = wilsonInterval(ok, feasible);
-  std::printf("verify   %zu runs, %d feasible, %d crashed\n", lines.size(), feasible, crashed);
-  std::printf("success  %d / %d feasible = %.1f %% (95 %% Wilson interval %.1f – %.1f %%)\n", ok,
-              feasible, feasible ? 100.0 * ok / feasible : 0.0, 100 * lo, 100 * hi);
-  for (const auto& [r, n] : reasons) std::printf("failures %-28s %d\n", r.c_str(), n);
-  if (!totals.empty())
-    std::printf(
-        "compute  per course min %.2f, median %.2f, p90 %.2f, max %.2f s; per-step p99 "
-        "median %.0f ms, max %.0f ms; fallbacks %d; deadline misses %d of %d steps\n",
-        percentile(totals, 0), percentile(totals, 0.5), percentile(totals, 0.9),
-        percentile(totals, 1), 1e3 * percentile(p99s, 0.5), 1e3 * percentile(p99s, 1), fallbacks,
-        misses, steps);
-}
-
-// What a result line must look like to be summarised: the keys verify writes, each of its type
-// where present (hand-edited or foreign files are bad input, not an internal error).
-std::string resultLineProblem(const json& l) {
-  if (!l.is_object()) return "not a JSON object";
-  if (!l.contains("run") || !l["run"].is_number_integer()) return "\"run\" must be an integer";
-  for (const char* k : {"feasible", "success", "crashed"})
-    if (l.contains(k) && !l[k].is_boolean()) return std::string("\"") + k + "\" must be true/false";
-  for (const char* k : {"obstacles"})
-    if (l.contains(k) && !l[k].is_number_integer())
-      return std::string("\"") + k + "\" must be an integer";
-  if (l.contains("perturbation_size") && !l["perturbation_size"].is_number() &&
-      !l["perturbation_size"].is_null())
-    return "\"perturbation_size\" must be a number";
-  if (l.contains("replay") && !l["replay"].is_string()) return "\"replay\" must be a string";
-  if (l.contains("batch") && !l["batch"].is_object()) return "\"batch\" must be an object";
-  if (l.contains("failures")) {
-    if (!l["failures"].is_array()) return "\"failures\" must be an array";
-    for (const auto& f : l["failures"])
-      if (!f.is_string()) return "\"failures\" must hold strings";
-  }
-  if (l.contains("step_times_s")) {
-    if (!l["step_times_s"].is_array()) return "\"step_times_s\" must be an array";
-    for (const auto& v : l["step_times_s"])
-      if (!v.is_number()) return "\"step_times_s\" must hold numbers";
-  }
-  if (l.contains("compute")) {
-    const json& c = l["compute"];
-    if (!c.is_object()) return "\"compute\" must be an object";
-    for (const auto& [k, v] : c.items())
-      if (!v.is_number()) return "\"compute." + k + "\" must be a number";
-  }
-  return "";
-}
-
-std::vector<json> readLines(const std::vector<std::string>& files) {
-  std::map<int, json> byRun;
-  for (const auto& f : files) {
-    std::ifstream in(f);
-    if (!in) throw UsageError(f + ": cannot open");
-    std::string text;
-    int n = 0;
-    while (std::getline(in, text)) {
-      ++n;
-      if (text.empty()) continue;
-      try {
-        json l = json::parse(text);
-        if (const std::string why = resultLineProblem(l); !why.empty())
-          throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + why + ")");
-        const int run = l["run"].get<int>();
-        if (!byRun.emplace(run, std::move(l)).second)
-          std::fprintf(stderr, "warning: %s:%d: run %d appears again; the first line is kept\n",
-                       f.c_str(), n, run);
-      } catch (const json::exception& e) {
-        throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + e.what() + ")");
-      }
-    }
-  }
-  std::vector<json> out;
-  for (auto& [i, l] : byRun) out.push_back(std::move(l));
-  return out;
-}
-
 void writeBatchReport(const std::string& file, const std::vector<json>& lines,
                       const std::optional<ReportAssets>& assets) {
   if (!assets) return;
@@ -258,22 +158,64 @@ void writeBatchReport(const std::string& file, const std::vector<json>& lines,
   std::printf("report   %s\n", file.c_str());
 }
 
+// --merge: the result files read back (malformed lines rejected), written as one, summarised.
+int runMerge(const VerifyArgs& a, const std::optional<ReportAssets>& assets) {
+  const std::vector<json> lines = readLines(a.merge);
+  if (!a.out.empty()) {
+    std::string s;
+    for (const auto& l : lines) s += l.dump() + "\n";
+    writeFileAtomic(a.out, s);
+  }
+  printSummary(lines);
+  writeBatchReport(a.report, lines, assets);
+  return kExitOk;
+}
+
+// --shard I/K as (I, K); (0, 1) when empty.
+std::pair<int, int> parseShard(const std::string& text) {
+  if (text.empty()) return {0, 1};
+  const auto slash = text.find('/');
+  int shard = 0, shards = 0;
+  try {
+    shard = std::stoi(text.substr(0, slash));
+    shards = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    shards = 0;
+  }
+  if (slash == std::string::npos || shards < 1 || shard < 0 || shard >= shards)
+    throw UsageError("--shard " + text + ": expected I/K with 0 <= I < K");
+  return {shard, shards};
+}
+
+// The result line of a finished child: what it wrote, or a timeout or crash line when it
+// wrote nothing parseable.
+json resultOfChild(const VerifyArgs& a, const ChildOutcome& c, std::pair<int, int> range) {
+  try {
+    return json::parse(c.output);
+  } catch (const json::exception&) {
+  }
+  if (c.exited && c.exit_code == kExitRunTimeLimit)
+    return json{{"run", c.task},
+                {"feasible", true},
+                {"success", false},
+                {"failures",
+                 {"timeout: the run exceeded its limit of " +
+                  formatNumber(runLimits().run_time_limit_s) + " s (--run-time-limit)"}},
+                {"obstacles", obstacleCount(deriveSeed(a.seed, c.task, 0), range)},
+                {"replay", replayCommand(a, c.task, range)}};
+  return json{{"run", c.task},
+              {"feasible", true},
+              {"success", false},
+              {"crashed", true},
+              {"failures", {"crashed (signal " + std::to_string(c.signal) + ")"}}};
+}
+
 int runVerify(const VerifyArgs& a) {
   applyLogLevel(a.control);
   // Found before any run, so a batch never ends without the report it was asked for.
   std::optional<ReportAssets> assets;
   if (!a.report.empty()) assets = loadReportAssets();
-  if (!a.merge.empty()) {
-    const std::vector<json> lines = readLines(a.merge);
-    if (!a.out.empty()) {
-      std::string s;
-      for (const auto& l : lines) s += l.dump() + "\n";
-      writeFileAtomic(a.out, s);
-    }
-    printSummary(lines);
-    writeBatchReport(a.report, lines, assets);
-    return kExitOk;
-  }
+  if (!a.merge.empty()) return runMerge(a, assets);
   const auto range = parseRange(a.obstacles, "--obstacles");
   (void)parseNoise(a.noise);
   {  // the solver and controller options, validated before any run starts
@@ -281,130 +223,47 @@ int runVerify(const VerifyArgs& a) {
     applyControlOptions(a.control, checked);
     (void)makeSolver(a.control);
   }
-  int shard = 0, shards = 1;
-  if (!a.shard.empty()) {
-    const auto slash = a.shard.find('/');
-    try {
-      shard = std::stoi(a.shard.substr(0, slash));
-      shards = std::stoi(a.shard.substr(slash + 1));
-    } catch (const std::exception&) {
-      shards = 0;
-    }
-    if (slash == std::string::npos || shards < 1 || shard < 0 || shard >= shards)
-      throw UsageError("--shard " + a.shard + ": expected I/K with 0 <= I < K");
-  }
+  const auto [shard, shards] = parseShard(a.shard);
   if (a.out.empty()) throw UsageError("--out is required (results.jsonl)");
   std::vector<int> todo;
   for (int i = 0; i < a.runs; ++i)
     if (i % shards == shard) todo.push_back(i);
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
   const bool tty = isatty(STDERR_FILENO);
-  struct Child {
-    pid_t pid;
-    int fd;
-    int run;
-    std::string data;
-  };
-  std::vector<Child> live;
   std::vector<json> lines;
-  std::size_t next = 0;
   int done = 0, ok = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  std::fflush(stdout);
-  while (next < todo.size() || !live.empty()) {
-    while (next < todo.size() && static_cast<int>(live.size()) < jobs) {
-      int p[2];
-      if (pipe(p) != 0) throw std::runtime_error("pipe failed");
-      const int run = todo[next++];
-      const pid_t pid = fork();
-      if (pid == 0) {
-        close(p[0]);
-        armTimeLimit(runLimits().run_time_limit_s, "verify run " + std::to_string(run),
-                     kExitRunTimeLimit);
-        std::string s;
-        try {
-          log::setLevel(log::Level::kError);
-          s = runOne(a, run, range).dump();
-        } catch (const std::exception& e) {
-          s = json{{"run", run},
-                   {"feasible", true},
-                   {"success", false},
-                   {"failures", {std::string("error: ") + e.what()}}}
-                  .dump();
-        }
-        for (std::size_t off = 0; off < s.size();) {
-          const ssize_t w = write(p[1], s.data() + off, s.size() - off);
-          if (w <= 0) break;
-          off += static_cast<std::size_t>(w);
-        }
-        close(p[1]);
-        _exit(0);
-      }
-      close(p[1]);
-      live.push_back({pid, p[0], run, {}});
+  // One process per run: a crash or a run's time limit ends that run only.
+  auto work = [&](int run) {
+    armTimeLimit(runLimits().run_time_limit_s, "verify run " + std::to_string(run),
+                 kExitRunTimeLimit);
+    try {
+      log::setLevel(log::Level::kError);
+      return runOne(a, run, range).dump();
+    } catch (const std::exception& e) {
+      return json{{"run", run},
+                  {"feasible", true},
+                  {"success", false},
+                  {"failures", {std::string("error: ") + e.what()}}}
+          .dump();
     }
-    // Read what the children write (so none blocks on a full pipe), then reap the finished.
-    std::vector<pollfd> fds;
-    for (const auto& c : live) fds.push_back({c.fd, POLLIN, 0});
-    poll(fds.data(), fds.size(), 200);
-    for (std::size_t k = 0; k < live.size();) {
-      Child& c = live[k];
-      char buf[65536];
-      bool eof = false;
-      if (fds[k].revents & (POLLIN | POLLHUP)) {
-        const ssize_t n = read(c.fd, buf, sizeof buf);
-        if (n > 0)
-          c.data.append(buf, static_cast<std::size_t>(n));
-        else
-          eof = true;
-      }
-      if (!eof) {
-        ++k;
-        continue;
-      }
-      close(c.fd);
-      int status = 0;
-      waitpid(c.pid, &status, 0);
-      json l;
-      try {
-        l = json::parse(c.data);
-      } catch (const json::exception&) {
-        const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-        if (WIFEXITED(status) && WEXITSTATUS(status) == kExitRunTimeLimit)
-          l = json{{"run", c.run},
-                   {"feasible", true},
-                   {"success", false},
-                   {"failures",
-                    {"timeout: the run exceeded its limit of " +
-                     formatNumber(runLimits().run_time_limit_s) + " s (--run-time-limit)"}},
-                   {"obstacles", obstacleCount(deriveSeed(a.seed, c.run, 0), range)},
-                   {"replay", replayCommand(a, c.run, range)}};
-        else
-          l = json{{"run", c.run},
-                   {"feasible", true},
-                   {"success", false},
-                   {"crashed", true},
-                   {"failures", {"crashed (signal " + std::to_string(sig) + ")"}}};
-      }
-      ++done;
-      if (l.value("success", false)) ++ok;
-      lines.push_back(std::move(l));
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = el / done * (todo.size() - done);
-      if (tty) {
-        const int w = 30, fill = static_cast<int>(w * done / todo.size());
-        std::fprintf(stderr, "\r[%s%s] %d/%zu, %d ok, ETA %.0f s   ",
-                     std::string(fill, '#').c_str(), std::string(w - fill, ' ').c_str(), done,
-                     todo.size(), ok, eta);
-      } else {
-        std::fprintf(stderr, "run %d done (%d/%zu, %d ok, ETA %.0f s)\n", c.run, done, todo.size(),
-                     ok, eta);
-      }
-      live.erase(live.begin() + static_cast<std::ptrdiff_t>(k));
-      fds.erase(fds.begin() + static_cast<std::ptrdiff_t>(k));
+  };
+  auto finished = [&](const ChildOutcome& c) {
+    lines.push_back(resultOfChild(a, c, range));
+    ++done;
+    if (lines.back().value("success", false)) ++ok;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = el / done * (todo.size() - done);
+    if (tty) {
+      const int w = 30, fill = static_cast<int>(w * done / todo.size());
+      std::fprintf(stderr, "\r[%s%s] %d/%zu, %d ok, ETA %.0f s   ", std::string(fill, '#').c_str(),
+                   std::string(w - fill, ' ').c_str(), done, todo.size(), ok, eta);
+    } else {
+      std::fprintf(stderr, "run %d done (%d/%zu, %d ok, ETA %.0f s)\n", c.task, done, todo.size(),
+                   ok, eta);
     }
-  }
+  };
+  runInChildren(todo, jobs, work, finished);
   if (tty) std::fprintf(stderr, "\n");
   std::sort(lines.begin(), lines.end(),
             [](const json& x, const json& y) { return x["run"].get<int>() < y["run"].get<int>(); });

@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "limits.hpp"
+#include "quadnav/common/log.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/report/files.hpp"
-#include "quadnav/report/log.hpp"
 #include "validators.hpp"
 
 namespace quadnav::app {
@@ -22,9 +22,9 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
       ->capture_default_str();
   cmd->add_option("--hessian", a.hessian,
                   "Hessian of the riccati, sqp and rti solvers: exact or gauss-newton (no "
-                  "curvature of the dynamics and the obstacles)")
-      ->check(CLI::IsMember({"exact", "gauss-newton"}))
-      ->capture_default_str();
+                  "curvature of the dynamics and the obstacles); default exact, for rti "
+                  "gauss-newton")
+      ->check(CLI::IsMember({"exact", "gauss-newton"}));
   cmd->add_option("--riccati", a.riccati,
                   "Riccati solver option key=value (repeatable), e.g. tol=1e-8 (docs/ocp.md)");
   cmd->add_option("--sqp", a.sqp,
@@ -82,6 +82,11 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
       ->capture_default_str();
 }
 
+std::string hessianFor(const ControlArgs& a) {
+  if (!a.hessian.empty()) return a.hessian;
+  return a.solver == "rti" ? "gauss-newton" : "exact";
+}
+
 void applyLogLevel(const ControlArgs& a) {
   log::Level l;
   if (!log::parseLevel(a.log_level, l)) throw UsageError("--log-level " + a.log_level);
@@ -106,14 +111,15 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
     throw UsageError("--ipopt applies to --solver ipopt, not " + a.solver);
   if (!a.sqp.empty() && a.solver != "sqp" && a.solver != "rti")
     throw UsageError("--sqp applies to --solver sqp or rti, not " + a.solver);
-  if (a.solver == "ipopt" && a.hessian != "exact")
+  if (a.solver == "ipopt" && hessianFor(a) != "exact")
     throw UsageError("--hessian " + a.hessian +
                      " applies to the riccati, sqp and rti solvers (IPOPT: --ipopt "
                      "hessian_approximation=limited-memory)");
   try {
     if (a.solver == "ipopt") return std::make_unique<IpoptSolver>(ipoptSettings(a));
-    const HessianApproximation h = a.hessian == "gauss-newton" ? HessianApproximation::kGaussNewton
-                                                               : HessianApproximation::kExact;
+    const HessianApproximation h = hessianFor(a) == "gauss-newton"
+                                       ? HessianApproximation::kGaussNewton
+                                       : HessianApproximation::kExact;
     RiccatiOptions o;
     o.hessian = h;
     for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
@@ -122,6 +128,7 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
     q.hessian = h;
     for (const auto& kv : a.sqp) setSqpOption(q, kv);
     if (a.solver == "sqp") return std::make_unique<SqpSolver>(q);
+    o.hessian = HessianApproximation::kExact;  // RTI's full solves; --hessian is for its steps
     return std::make_unique<RtiSolver>(q, o);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
@@ -188,7 +195,7 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
   return true;
 }
 
-MeasurementNoise parseNoise(const std::string& s) {
+StateNoise parseNoise(const std::string& s) {
   try {
     return measurementNoiseFrom(s);
   } catch (const std::invalid_argument& e) {

@@ -18,7 +18,7 @@ namespace quadnav::app {
 
 struct ControlArgs {
   std::string solver = "riccati";    ///< riccati (the default), ipopt, sqp or rti
-  std::string hessian = "exact";     ///< exact or gauss-newton (riccati)
+  std::string hessian;               ///< exact or gauss-newton; empty: the solver's default
   std::vector<std::string> ipopt;    ///< key=value overrides
   std::vector<std::string> riccati;  ///< key=value overrides
   std::vector<std::string> sqp;      ///< key=value overrides (sqp, rti)
@@ -41,6 +41,9 @@ struct ControlArgs {
 
 /// Registers the options on a subcommand (`with_mpc` adds the horizon and warm-start ones).
 void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc);
+/// --hessian, or the solver's default: gauss-newton for rti (as acados' real-time iteration),
+/// exact for the others.
+std::string hessianFor(const ControlArgs& a);
 /// Applies --log-level; throws UsageError on a bad value.
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
@@ -60,6 +63,6 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
                 std::string& why);
 
 /// "none", "default" or a scale factor K ≥ 0 of the default measurement noise.
-MeasurementNoise parseNoise(const std::string& text);
+StateNoise parseNoise(const std::string& text);
 
 }  // namespace quadnav::app

@@ -35,7 +35,14 @@ Course loadOrRaise(const std::function<Course()>& load) {
   }
 }
 
-std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian) {
+// "" is the solver's default, as the program's --hessian: gauss-newton for rti, else exact.
+std::string hessianFor(const std::string& solver, const std::string& hessian) {
+  if (!hessian.empty()) return hessian;
+  return solver == "rti" ? "gauss-newton" : "exact";
+}
+
+std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& given) {
+  const std::string hessian = hessianFor(solver, given);
   if (hessian != "exact" && hessian != "gauss-newton")
     throw py::value_error("hessian must be 'exact' or 'gauss-newton', got '" + hessian + "'");
   const HessianApproximation h =
@@ -51,7 +58,7 @@ std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::stri
   q.hessian = h;
   if (solver == "riccati") return std::make_unique<RiccatiSolver>(r);
   if (solver == "sqp") return std::make_unique<SqpSolver>(q);
-  if (solver == "rti") return std::make_unique<RtiSolver>(q, r);
+  if (solver == "rti") return std::make_unique<RtiSolver>(q, RiccatiOptions{});
   throw py::value_error("solver must be 'riccati', 'ipopt', 'sqp' or 'rti', got '" + solver + "'");
 }
 
@@ -109,7 +116,7 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
   }
   SolveSetup setup;
   setup.solver = solver;
-  setup.hessian = hessian;
+  setup.hessian = hessianFor(solver, hessian);
   setup.plan = &plan;
   const nlohmann::json summary = solveSummary(c, ol, chk, setup);
   SolveOutcome out;
@@ -159,7 +166,8 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   setup.control = {{"solver", solver},
-                   {"hessian", solver != "ipopt" ? nlohmann::json(hessian) : nlohmann::json()},
+                   {"hessian", solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian))
+                                                 : nlohmann::json()},
                    {"delay", delay},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
@@ -260,11 +268,11 @@ PYBIND11_MODULE(quadnav, m) {
       .def_readonly("states", &SolveOutcome::states, "(N+1, 12) states at the nodes.")
       .def_readonly("inputs", &SolveOutcome::inputs, "(N, 4) rotor thrusts [N].")
       .def_readonly("summary", &SolveOutcome::summary, "dict: summary.json of quadnav solve.");
-  m.def("solve", &solve, py::arg("course"), py::arg("solver") = "riccati",
-        py::arg("hessian") = "exact", py::arg("resolution") = 0.1, py::arg("max_iter") = 200,
+  m.def("solve", &solve, py::arg("course"), py::arg("solver") = "riccati", py::arg("hessian") = "",
+        py::arg("resolution") = 0.1, py::arg("max_iter") = 200,
         "One open-loop optimisation of the whole course from its start, seeded by A*\n"
         "(as `quadnav solve`). solver: 'riccati', 'ipopt', 'sqp' or 'rti'; hessian: 'exact' or\n"
-        "'gauss-newton'.");
+        "'gauss-newton' ('': the solver's default, gauss-newton for rti, else exact).");
   py::class_<FlightOutcome>(m, "FlightResult", "A closed-loop flight.")
       .def_readonly("success", &FlightOutcome::success)
       .def_readonly("plant", &FlightOutcome::plant,
@@ -274,7 +282,7 @@ PYBIND11_MODULE(quadnav, m) {
                     "dict of steps.csv's columns: numpy arrays (lists of str for the words).")
       .def_readonly("summary", &FlightOutcome::summary, "dict: what summary.json holds.");
   m.def("fly", &fly, py::arg("course"), py::arg("perturb") = 0.2, py::arg("seed") = 1,
-        py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "exact",
+        py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "",
         py::arg("delay") = "none", py::arg("input_noise") = 0.0, py::arg("estimator") = true,
         py::arg("resolution") = 0.1,
         "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"

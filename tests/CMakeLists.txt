@@ -3,6 +3,9 @@ include(GoogleTest)
 
 add_executable(quadnav_tests
   autodiff/test_second_order.cpp
+  common/test_log.cpp
+  app/test_process_pool.cpp
+  ${PROJECT_SOURCE_DIR}/app/process_pool.cpp  # the unit verify runs its flights in
   model/test_dynamics.cpp
   course/test_course_reader.cpp
   course/test_geometry.cpp

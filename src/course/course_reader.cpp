@@ -1,108 +1,28 @@
 #include "quadnav/course/course_reader.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <set>
 #include <sstream>
+
+#include "json_reader.hpp"
 
 namespace quadnav {
 
 namespace {
 
+using course_json::DuplicateKeyFinder;
+using course_json::Reader;
+using course_json::shortestText;
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string fmt(double v) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 std::string joinProblems(const std::string& source, const std::vector<std::string>& problems) {
   std::string s = source + ": invalid course";
   for (const auto& p : problems) s += "\n  " + p;
   return s;
 }
-
-// Walks the JSON document and collects every problem, each named by its JSON path.
-class Reader {
- public:
-  std::vector<std::string> problems;
-
-  void problem(const std::string& path, const std::string& what) {
-    problems.push_back(path + ": " + what);
-  }
-
-  // Checks j is an object whose keys are all in `allowed`, and that the `required` ones exist.
-  bool object(const json& j, const std::string& path, std::initializer_list<const char*> allowed,
-              std::initializer_list<const char*> required) {
-    if (!j.is_object()) {
-      problem(path.empty() ? "(top level)" : path, "must be an object, got " + typeName(j));
-      return false;
-    }
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool ok = false;
-      for (const char* a : allowed) ok = ok || it.key() == a;
-      if (!ok) problem(join(path, it.key()), "unknown key");
-    }
-    for (const char* r : required)
-      if (!j.contains(r)) problem(join(path, r), "missing required key");
-    return true;
-  }
-
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string typeName(const json& j) {
-    return j.is_null() ? "null" : std::string(j.type_name());
-  }
-
-  bool number(const json& j, const std::string& path, double& out) {
-    if (!j.is_number()) {
-      problem(path, "must be a number, got " + typeName(j));
-      return false;
-    }
-    out = j.get<double>();
-    if (!std::isfinite(out)) {
-      problem(path, "must be finite, got " + fmt(out));
-      return false;
-    }
-    return true;
-  }
-
-  template <int N>
-  bool vector(const json& j, const std::string& path, Eigen::Matrix<double, N, 1>& out) {
-    if (!j.is_array() || j.size() != N) {
-      problem(path, "must be an array of " + std::to_string(N) + " numbers, got " +
-                        (j.is_array() ? "an array of " + std::to_string(j.size()) : typeName(j)));
-      return false;
-    }
-    bool ok = true;
-    for (int i = 0; i < N; ++i)
-      ok = number(j[i], path + "[" + std::to_string(i) + "]", out[i]) && ok;
-    return ok;
-  }
-
-  // Optional member: read when present.
-  bool optNumber(const json& obj, const char* key, const std::string& path, double& out) {
-    return obj.contains(key) && number(obj[key], join(path, key), out);
-  }
-  template <int N>
-  bool optVector(const json& obj, const char* key, const std::string& path,
-                 Eigen::Matrix<double, N, 1>& out) {
-    return obj.contains(key) && vector<N>(obj[key], join(path, key), out);
-  }
-
-  void positive(double v, const std::string& path) {
-    if (!(v > 0.0)) problem(path, "must be > 0, got " + fmt(v));
-  }
-  void nonNegative(double v, const std::string& path) {
-    if (!(v >= 0.0)) problem(path, "must be >= 0, got " + fmt(v));
-  }
-};
 
 void readVehicle(Reader& rd, const json& j, const std::string& path, VehicleSpec& v,
                  bool& total_given) {
@@ -142,94 +62,19 @@ void validateVehicle(Reader& rd, const VehicleSpec& v, const std::string& path) 
   rd.positive(v.limits.total_thrust_max, Reader::join(path, "total_thrust_max"));
   rd.nonNegative(v.limits.radius, Reader::join(path, "radius"));
   if (!(v.limits.thrust_max > v.limits.thrust_min))
-    rd.problem(
-        Reader::join(path, "thrust_max"),
-        "must be > thrust_min (" + fmt(v.limits.thrust_min) + "), got " + fmt(v.limits.thrust_max));
+    rd.problem(Reader::join(path, "thrust_max"), "must be > thrust_min (" +
+                                                     shortestText(v.limits.thrust_min) + "), got " +
+                                                     shortestText(v.limits.thrust_max));
   const double weight = v.params[kMass] * v.params[kGravity];
   const double lift = 4.0 * v.params[kThrustGain] * v.limits.thrust_max;
   if (!(weight < lift))
     rd.problem(path.empty() ? "vehicle" : path,
-               "cannot hover: m*g = " + fmt(weight) +
-                   " N must be < 4*thrust_gain*thrust_max = " + fmt(lift) + " N");
+               "cannot hover: m*g = " + shortestText(weight) +
+                   " N must be < 4*thrust_gain*thrust_max = " + shortestText(lift) + " N");
 }
 
-// Flags duplicate keys in any object, which nlohmann::json would silently collapse.
-struct DuplicateKeyFinder {
-  struct Frame {
-    bool is_array;
-    std::set<std::string> keys;
-  };
-  std::vector<Frame> stack;
-  std::vector<std::string> duplicates;
-  bool operator()(int, json::parse_event_t ev, json& parsed) {
-    switch (ev) {
-      case json::parse_event_t::object_start:
-        stack.push_back({false, {}});
-        break;
-      case json::parse_event_t::array_start:
-        stack.push_back({true, {}});
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        if (!stack.empty()) stack.pop_back();
-        break;
-      case json::parse_event_t::key:
-        if (!stack.empty() && !stack.back().keys.insert(parsed.get<std::string>()).second)
-          duplicates.push_back(parsed.get<std::string>());
-        break;
-      default:
-        break;
-    }
-    return true;
-  }
-};
-
-}  // namespace
-
-CourseError::CourseError(std::string source, std::vector<std::string> problems)
-    : std::runtime_error(joinProblems(source, problems)),
-      source_(std::move(source)),
-      problems_(std::move(problems)) {}
-
-namespace {
-
-std::string sizeProblem(std::uintmax_t bytes, const CourseLimits& limits) {
-  return "course of " + std::to_string(bytes) + " bytes exceeds the limit of " +
-         std::to_string(limits.max_bytes) + " bytes (" + limits.max_bytes_name + ")";
-}
-
-}  // namespace
-
-Course parseCourse(const std::string& text, const std::string& source, const CourseLimits& limits) {
-  if (text.size() > limits.max_bytes) throw CourseError(source, {sizeProblem(text.size(), limits)});
-  json doc;
-  DuplicateKeyFinder dups;
-  try {
-    doc = json::parse(text,
-                      [&dups](int d, json::parse_event_t ev, json& p) { return dups(d, ev, p); });
-  } catch (const json::parse_error& e) {
-    // nlohmann's message reads "[json.exception.parse_error.101] parse error at line L, column C:
-    // ..."
-    std::string msg = e.what();
-    const auto pos = msg.find("parse error");
-    if (pos != std::string::npos) msg = msg.substr(pos);
-    throw CourseError(source, {"JSON syntax error: " + msg});
-  } catch (const json::exception& e) {
-    // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e400'"
-    std::string msg = e.what();
-    const auto pos = msg.find("] ");
-    throw CourseError(source,
-                      {"JSON error: " + (pos == std::string::npos ? msg : msg.substr(pos + 2))});
-  }
-  Reader rd;
-  for (const auto& k : dups.duplicates) rd.problem(k, "duplicate key (only one is allowed)");
-  Course c;
-  if (!rd.object(doc, "",
-                 {"format", "name", "description", "box", "start", "target", "timing", "obstacles",
-                  "min_gap", "vehicle", "true_vehicle"},
-                 {"format", "box", "start", "target", "timing"}))
-    throw CourseError(source, rd.problems);
-
+// format, name, description.
+void readHeader(Reader& rd, const json& doc, const std::string& source, Course& c) {
   if (doc.contains("format")) {
     const json& f = doc["format"];
     if (!f.is_string() || f.get<std::string>() != "quadnav-course/1")
@@ -248,8 +93,10 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
     else
       rd.problem("description", "must be a string, got " + Reader::typeName(doc["description"]));
   }
+}
 
-  // box
+// box; false when it cannot be used to place the start and target.
+bool readBox(Reader& rd, const json& doc, Course& c) {
   bool box_ok = false;
   if (doc.contains("box") &&
       rd.object(doc["box"], "box", {"center", "size", "rotation_deg"}, {"center", "size"})) {
@@ -269,7 +116,10 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
     c.box = OrientedBox(center, size, rot * kDeg);
   }
 
-  // start
+  return box_ok;
+}
+
+bool readStart(Reader& rd, const json& doc, Course& c) {
   bool start_ok = false;
   if (doc.contains("start") &&
       rd.object(doc["start"], "start", {"position", "velocity", "attitude_deg", "rates"},
@@ -283,7 +133,10 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
     rd.optVector<3>(s, "rates", "start", c.start.rates);
   }
 
-  // target
+  return start_ok;
+}
+
+bool readTarget(Reader& rd, const json& doc, Course& c) {
   bool target_ok = false;
   if (doc.contains("target") &&
       rd.object(doc["target"], "target", {"position", "tolerance"}, {"position", "tolerance"})) {
@@ -294,7 +147,11 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
       rd.positive(c.target.tolerance, "target.tolerance");
   }
 
-  // timing
+  return target_ok;
+}
+
+// timing: positive times, sample_time ≤ target_time, both times multiples of sample_time.
+void readTiming(Reader& rd, const json& doc, Course& c) {
   if (doc.contains("timing") &&
       rd.object(doc["timing"], "timing", {"target_time", "hold_time", "sample_time"},
                 {"target_time"})) {
@@ -310,20 +167,22 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
     if (ts && !(tm.sample_time > 0.0)) rd.positive(tm.sample_time, "timing.sample_time");
     if (tt && ts && tm.sample_time > 0.0 && tm.target_time > 0.0) {
       if (tm.sample_time > tm.target_time)
-        rd.problem("timing.sample_time", "must be <= target_time (" + fmt(tm.target_time) +
-                                             "), got " + fmt(tm.sample_time));
+        rd.problem("timing.sample_time", "must be <= target_time (" + shortestText(tm.target_time) +
+                                             "), got " + shortestText(tm.sample_time));
       auto multiple = [&](double T, const char* key) {
         const double k = std::round(T / tm.sample_time);
         if (std::abs(T - k * tm.sample_time) > 1e-9 * std::max(T, tm.sample_time))
           rd.problem(std::string("timing.") + key, "must be a multiple of sample_time (" +
-                                                       fmt(tm.sample_time) + "), got " + fmt(T));
+                                                       shortestText(tm.sample_time) + "), got " +
+                                                       shortestText(T));
       };
       multiple(tm.target_time, "target_time");
       if (th && tm.hold_time > 0.0) multiple(tm.hold_time, "hold_time");
     }
   }
+}
 
-  // obstacles
+void readObstacles(Reader& rd, const json& doc, const CourseLimits& limits, Course& c) {
   if (doc.contains("obstacles")) {
     const json& obs = doc["obstacles"];
     if (!obs.is_array()) {
@@ -364,8 +223,10 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
       c.min_gap = g;
     }
   }
+}
 
-  // vehicle and true vehicle (the latter inherits every key it does not give)
+// vehicle and true vehicle (the latter inherits every key it does not give).
+void readVehicles(Reader& rd, const json& doc, Course& c) {
   bool total_given = false, true_total_given = false;
   if (doc.contains("vehicle")) readVehicle(rd, doc["vehicle"], "vehicle", c.vehicle, total_given);
   if (!total_given) c.vehicle.limits.total_thrust_max = 4.0 * c.vehicle.limits.thrust_max;
@@ -376,21 +237,57 @@ Course parseCourse(const std::string& text, const std::string& source, const Cou
   }
   validateVehicle(rd, c.vehicle, "vehicle");
   if (c.has_true_vehicle) validateVehicle(rd, c.true_vehicle, "true_vehicle");
+}
 
-  // start and target inside the box and outside every obstacle
+// The start and the target inside the box (when it could be read) and outside every obstacle.
+void checkPlacement(Reader& rd, const Course& c, bool box_ok, bool start_ok, bool target_ok) {
   auto place = [&](const Eigen::Vector3d& p, const std::string& path) {
     if (box_ok) {
       const double d = c.box.signedDistance(p);
-      if (d < 0.0) rd.problem(path, "outside the box (by " + fmt(-d) + " m)");
+      if (d < 0.0) rd.problem(path, "outside the box (by " + shortestText(-d) + " m)");
     }
     for (std::size_t i = 0; i < c.obstacles.size(); ++i)
       if (c.obstacles[i].occupies(p))
         rd.problem(path, "inside obstacles[" + std::to_string(i) + "] (depth " +
-                             fmt(-c.obstacles[i].signedDistance(p)) + " m)");
+                             shortestText(-c.obstacles[i].signedDistance(p)) + " m)");
   };
   if (start_ok) place(c.start.position, "start.position");
   if (target_ok) place(c.target.position, "target.position");
+}
 
+std::string sizeProblem(std::uintmax_t bytes, const CourseLimits& limits) {
+  return "course of " + std::to_string(bytes) + " bytes exceeds the limit of " +
+         std::to_string(limits.max_bytes) + " bytes (" + limits.max_bytes_name + ")";
+}
+
+}  // namespace
+
+CourseError::CourseError(std::string source, std::vector<std::string> problems)
+    : std::runtime_error(joinProblems(source, problems)),
+      source_(std::move(source)),
+      problems_(std::move(problems)) {}
+
+Course parseCourse(const std::string& text, const std::string& source, const CourseLimits& limits) {
+  if (text.size() > limits.max_bytes) throw CourseError(source, {sizeProblem(text.size(), limits)});
+  DuplicateKeyFinder dups;
+  const json doc = course_json::parseDocument(text, source, dups);
+  Reader rd;
+  for (const auto& k : dups.duplicates) rd.problem(k, "duplicate key (only one is allowed)");
+  if (!rd.object(doc, "",
+                 {"format", "name", "description", "box", "start", "target", "timing", "obstacles",
+                  "min_gap", "vehicle", "true_vehicle"},
+                 {"format", "box", "start", "target", "timing"}))
+    throw CourseError(source, rd.problems);
+  // Every section is read whatever the others hold, so one pass names every problem.
+  Course c;
+  readHeader(rd, doc, source, c);
+  const bool box_ok = readBox(rd, doc, c);
+  const bool start_ok = readStart(rd, doc, c);
+  const bool target_ok = readTarget(rd, doc, c);
+  readTiming(rd, doc, c);
+  readObstacles(rd, doc, limits, c);
+  readVehicles(rd, doc, c);
+  checkPlacement(rd, c, box_ok, start_ok, target_ok);
   if (!rd.problems.empty()) throw CourseError(source, rd.problems);
   return c;
 }

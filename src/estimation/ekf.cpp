@@ -7,14 +7,14 @@
 
 namespace quadnav {
 
-State MeasurementNoise::stddev() const {
+State StateNoise::stddev() const {
   State s;
   s << Eigen::Vector3d::Constant(position), Eigen::Vector3d::Constant(angle),
       Eigen::Vector3d::Constant(velocity), Eigen::Vector3d::Constant(rate);
   return s;
 }
 
-MeasurementNoise MeasurementNoise::scaled(double k) const {
+StateNoise StateNoise::scaled(double k) const {
   return {position * k, angle * k, velocity * k, rate * k};
 }
 

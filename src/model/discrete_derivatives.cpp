@@ -16,10 +16,10 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   NonlinearHessian H = NonlinearHessian::Zero();
   {  // Euler-angle rates: nonlinear in φ, θ, q, r (p enters linearly).
     using S = SecondOrder<4>;
-    const S phi = S::variable(y[3], 0), the = S::variable(y[4], 1);
-    const S q = S::variable(y[10], 2), r = S::variable(y[11], 3);
-    const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(phi, the, S(y[9]), q, r);
-    const S l = d[0] * nu[3] + d[1] * nu[4] + d[2] * nu[5];
+    const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
+    const S q = S::variable(y[kRateQ], 2), r = S::variable(y[kRateR], 3);
+    const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(phi, the, S(y[kRateP]), q, r);
+    const S l = d[0] * nu[kRoll] + d[1] * nu[kPitch] + d[2] * nu[kYaw];
     const S::Mat h = l.hessian();
     constexpr int map[4] = {kPhi, kThe, kQ, kR};
     for (int a = 0; a < 4; ++a)
@@ -29,9 +29,10 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
     using S = SecondOrder<4>;
     const double F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
                      u[3] * th[kThrustGain];
-    const Eigen::Matrix<S, 3, 1> a = thrustAcceleration<S, double>(
-        S::variable(y[3], 0), S::variable(y[4], 1), S::variable(y[5], 2), S::variable(F, 3), th);
-    const S l = a[0] * nu[6] + a[1] * nu[7] + a[2] * nu[8];
+    const Eigen::Matrix<S, 3, 1> a =
+        thrustAcceleration<S, double>(S::variable(y[kRoll], 0), S::variable(y[kPitch], 1),
+                                      S::variable(y[kYaw], 2), S::variable(F, 3), th);
+    const S l = a[0] * nu[kVx] + a[1] * nu[kVy] + a[2] * nu[kVz];
     const S::Mat h = l.hessian();
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) H(kPhi + i, kPhi + j) += h(i, j);
@@ -45,8 +46,8 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   {  // Angular acceleration: bilinear in the rates, linear in u.
     using S = SecondOrder<3>;
     const Eigen::Matrix<S, 3, 1> w = angularAcceleration<S, double, double>(
-        S::variable(y[9], 0), S::variable(y[10], 1), S::variable(y[11], 2), u, th);
-    const S l = w[0] * nu[9] + w[1] * nu[10] + w[2] * nu[11];
+        S::variable(y[kRateP], 0), S::variable(y[kRateQ], 1), S::variable(y[kRateR], 2), u, th);
+    const S l = w[0] * nu[kRateP] + w[1] * nu[kRateQ] + w[2] * nu[kRateR];
     const S::Mat h = l.hessian();
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) H(kP + a, kP + b) += h(a, b);

@@ -32,8 +32,12 @@ void MultipleShootingProblem::configure(int N, double t0, const State& x0, const
   stages_.configure(N, t0, x0, theta);
 }
 
+// Non-zeros of block k: the dynamics' [A B] and −I on x_{k+1}, the thrust row (4 thrusts and
+// the slack), the 3 box rows on p_{k+1} (3 entries each) and one row per obstacle (3 entries).
 int MultipleShootingProblem::jacobianPerStage() const {
-  return kNx * (kNx + kNu) + kNx + 5 + 9 + 3 * static_cast<int>(obstacleConstraints().size());
+  constexpr int kThrustRow = kNu + 1, kBoxRows = StageOcp::kBoxRows * 3;
+  return kNx * (kNx + kNu) + kNx + kThrustRow + kBoxRows +
+         3 * static_cast<int>(obstacleConstraints().size());
 }
 int MultipleShootingProblem::hessianPerStage() const {
   return kTriangle + (obstacleConstraints().empty() ? 0 : 6);
@@ -240,23 +244,25 @@ PrimalDual MultipleShootingProblem::shift(const PrimalDual& prev, int N_prev) co
   const bool duals = prev.hasDuals();
   if (duals) {
     out.lambda.resize(m);
-    out.z_lower.resize(n);
-    out.z_upper.resize(n);
+    out.lower_multipliers.resize(n);
+    out.upper_multipliers.resize(n);
   }
   for (int k = 0; k < N; ++k) {
     const int src = std::min(k + 1, N_prev - 1);
     out.z.segment(kStage * k, kStage) = prev.z.segment(kStage * src, kStage);
     if (duals) {
-      out.z_lower.segment(kStage * k, kStage) = prev.z_lower.segment(kStage * src, kStage);
-      out.z_upper.segment(kStage * k, kStage) = prev.z_upper.segment(kStage * src, kStage);
+      out.lower_multipliers.segment(kStage * k, kStage) =
+          prev.lower_multipliers.segment(kStage * src, kStage);
+      out.upper_multipliers.segment(kStage * k, kStage) =
+          prev.upper_multipliers.segment(kStage * src, kStage);
       out.lambda.segment(rowsPerStage() * k, rowsPerStage()) =
           prev.lambda.segment(rowsPerStage() * src, rowsPerStage());
     }
   }
   out.z.tail<kNx>() = prev.z.tail<kNx>();
   if (duals) {
-    out.z_lower.tail<kNx>() = prev.z_lower.tail<kNx>();
-    out.z_upper.tail<kNx>() = prev.z_upper.tail<kNx>();
+    out.lower_multipliers.tail<kNx>() = prev.lower_multipliers.tail<kNx>();
+    out.upper_multipliers.tail<kNx>() = prev.upper_multipliers.tail<kNx>();
   }
   if (N > N_prev - 1 && N >= 1) {
     // The horizon did not shrink: the new last interval repeats the previous last one, ending

@@ -6,8 +6,8 @@
 #include <deque>
 #include <stdexcept>
 
+#include "quadnav/common/log.hpp"
 #include "quadnav/model/discrete_model.hpp"
-#include "quadnav/report/log.hpp"
 
 namespace quadnav {
 
@@ -72,17 +72,17 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
 
   for (int j = 0; j < steps; ++j) {
     const auto t0 = Clock::now();
-    StepLog log;
-    log.t = j * dt;
-    log.y = sensor.measure(plant.state());
-    log.measurement_rejected = !ekf.update(log.y);
-    if (log.measurement_rejected)
+    StepLog entry;
+    entry.t = j * dt;
+    entry.y = sensor.measure(plant.state());
+    entry.measurement_rejected = !ekf.update(entry.y);
+    if (entry.measurement_rejected)
       log::warning("step " + std::to_string(j) + ": measurement rejected (non-finite)");
-    const State x_hat = opt.use_estimator ? ekf.state() : log.y;
+    const State x_hat = opt.use_estimator ? ekf.state() : entry.y;
     const Params th_hat = opt.use_estimator ? ekf.params() : nominal;
-    log.x_est = ekf.state();
-    log.th_est = ekf.params();
-    log.th_std = ekf.paramStddev();
+    entry.x_est = ekf.state();
+    entry.th_est = ekf.params();
+    entry.th_std = ekf.paramStddev();
 
     // The state the new input will meet: x̂ predicted over the inputs already sent.
     State x_start = x_hat;
@@ -94,14 +94,14 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       s.result.status = SolveStatus::kFailure;
       s.result.solver_status = "invalid_state_estimate";
     }
-    log.status = s.result.status;
-    log.solver_status = s.result.solver_status;
-    log.iterations = s.result.iterations;
-    log.solve_time_s = s.result.solve_time_s;
-    log.prepare_s = s.result.prepare_time_s;
-    log.feedback_s = s.result.solve_time_s - s.result.prepare_time_s;
-    log.qp_iterations = s.result.qp_iterations;
-    log.horizon = s.horizon;
+    entry.status = s.result.status;
+    entry.solver_status = s.result.solver_status;
+    entry.iterations = s.result.iterations;
+    entry.solve_time_s = s.result.solve_time_s;
+    entry.prepare_s = s.result.prepare_time_s;
+    entry.feedback_s = s.result.solve_time_s - s.result.prepare_time_s;
+    entry.qp_iterations = s.result.qp_iterations;
+    entry.horizon = s.horizon;
     if (j == 0) out.first_plan = s.plan;
 
     // A plan is applied only when every number in it is finite, whatever status the solver
@@ -115,30 +115,30 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       have_plan = true;
       consecutive = 0;
       if (usable_cap) ++out.capped_applied;
-      log.u = s.plan.u[0];
+      entry.u = s.plan.u[0];
     } else {
-      log.fallback = true;
+      entry.fallback = true;
       ++out.fallbacks;
       out.max_consecutive_fallbacks = std::max(out.max_consecutive_fallbacks, ++consecutive);
       ++plan_age;
       if (have_plan && !last_plan.u.empty())
-        log.u = last_plan.u[std::min<std::size_t>(plan_age, last_plan.u.size() - 1)];
+        entry.u = last_plan.u[std::min<std::size_t>(plan_age, last_plan.u.size() - 1)];
       else
-        log.u = Input::Constant(hoverThrust(th_hat));
+        entry.u = Input::Constant(hoverThrust(th_hat));
       log::warning("step " + std::to_string(j) + ": solve " +
                    std::string(toString(s.result.status)) + " (" + s.result.solver_status + ")" +
                    (finite ? "" : " with non-finite values") + ", fallback to " +
                    (have_plan ? "the shifted previous plan" : "hover"));
     }
-    log.u = log.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
+    entry.u = entry.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     if (d > 0) {  // the new input goes to the back of the queue; the front is applied now
-      pending.push_back(log.u);
-      log.u = pending.front();
+      pending.push_back(entry.u);
+      entry.u = pending.front();
       pending.pop_front();
     }
-    applied.push_back(log.u);
+    applied.push_back(entry.u);
 
-    Input u_plant = log.u;
+    Input u_plant = entry.u;
     if (opt.input_noise > 0.0) {
       for (int i = 0; i < kNu; ++i) u_plant[i] += opt.input_noise * input_normal(input_rng);
       u_plant = u_plant.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
@@ -146,7 +146,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     // Under kMeasured the previous input is held for the time until this input is ready
     // (whole plant sub-steps, rounded up); the EKF predicts with the input averaged over the
     // period. A preparation phase (RTI) runs before the measurement, so it does not count.
-    const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count() - log.prepare_s;
+    const double ready_s =
+        std::chrono::duration<double>(Clock::now() - t0).count() - entry.prepare_s;
     const int n = plant.substeps();
     const int held = opt.delay == DelayMode::kMeasured
                          ? std::min(n, static_cast<int>(std::ceil(ready_s / dt * n)))
@@ -156,13 +157,13 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       for (int i = 0; i < kNu; ++i) held_input[i] += opt.input_noise * input_normal(input_rng);
       held_input = held_input.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     }
-    ekf.predict(held > 0 ? Input((previous_input * held + log.u * (n - held)) / n) : log.u);
-    previous_input = log.u;
-    log.step_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    log.deadline_miss = log.step_time_s > dt;
-    if (log.deadline_miss) ++out.deadline_misses;
-    out.compute_total_s += log.step_time_s;
-    out.steps.push_back(log);
+    ekf.predict(held > 0 ? Input((previous_input * held + entry.u * (n - held)) / n) : entry.u);
+    previous_input = entry.u;
+    entry.step_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    entry.deadline_miss = entry.step_time_s > dt;
+    if (entry.deadline_miss) ++out.deadline_misses;
+    out.compute_total_s += entry.step_time_s;
+    out.steps.push_back(entry);
     plant.step(held_input, held, u_plant);
     if (opt.progress) opt.progress(j + 1, steps);
   }

@@ -6,7 +6,8 @@
 namespace quadnav {
 
 namespace {
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+// A failure message: printf-style `f` with up to three numbers.
+std::string message(const char* f, double a, double b = 0.0, double c = 0.0) {
   char buf[256];
   std::snprintf(buf, sizeof buf, f, a, b, c);
   return buf;
@@ -22,7 +23,7 @@ FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
     const bool wall = f->what.rfind("box", 0) == 0;
     v.failures.push_back(
         (wall ? "left the box through " + f->what : "collision with " + f->what) +
-        fmt(" at t = %.2f s (deepest %.4f m at t = %.2f s)", f->t, f->depth, f->t_deepest));
+        message(" at t = %.2f s (deepest %.4f m at t = %.2f s)", f->t, f->depth, f->t_deepest));
   }
   const double Tt = course.timing.target_time, Te = course.timing.hold_time;
   const double eps = course.target.tolerance, tol_t = 1e-9 * std::max(1.0, Tt + Te);
@@ -46,12 +47,12 @@ FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
   }
   if (first_out) {
     v.failures.push_back(
-        fmt("target window missed at t = %.2f s: |p - target|inf up to %.4f m > %.4f m", *first_out,
-            v.max_target_error, eps));
+        message("target window missed at t = %.2f s: |p - target|inf up to %.4f m > %.4f m",
+                *first_out, v.max_target_error, eps));
   }
   if (!covered_end)
-    v.failures.push_back(fmt("the flight ended at t = %.2f s, before T_t + T_e = %.2f s",
-                             rec.t.empty() ? 0.0 : rec.t.back(), Tt + Te));
+    v.failures.push_back(message("the flight ended at t = %.2f s, before T_t + T_e = %.2f s",
+                                 rec.t.empty() ? 0.0 : rec.t.back(), Tt + Te));
   const double uh = hoverThrust(true_params);
   for (const Input& u : applied) {
     v.effort += (u.array() - uh).square().sum();

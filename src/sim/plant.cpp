@@ -23,13 +23,13 @@ Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::
   return perturbParams(c.vehicle.params, perturb, rng, perturb_gravity);
 }
 
-MeasurementNoise measurementNoiseFrom(const std::string& s) {
-  if (s == "none") return MeasurementNoise{}.scaled(0.0);
-  if (s == "default") return MeasurementNoise{};
+StateNoise measurementNoiseFrom(const std::string& s) {
+  if (s == "none") return StateNoise{}.scaled(0.0);
+  if (s == "default") return StateNoise{};
   try {
     std::size_t used = 0;
     const double k = std::stod(s, &used);
-    if (used == s.size() && k >= 0.0 && std::isfinite(k)) return MeasurementNoise{}.scaled(k);
+    if (used == s.size() && k >= 0.0 && std::isfinite(k)) return StateNoise{}.scaled(k);
   } catch (const std::exception&) {
   }
   throw std::invalid_argument(s + ": expected none, default or a scale factor >= 0");

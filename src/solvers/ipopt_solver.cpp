@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "quadnav/report/log.hpp"
+#include "quadnav/common/log.hpp"
 
 namespace quadnav {
 
@@ -49,8 +49,8 @@ class TnlpAdapter : public Ipopt::TNLP {
     if (init_z || init_lambda) {
       if (!warm_ || !start_.hasDuals()) return false;
       if (init_z) {
-        std::copy(start_.z_lower.data(), start_.z_lower.data() + n, zl);
-        std::copy(start_.z_upper.data(), start_.z_upper.data() + n, zu);
+        std::copy(start_.lower_multipliers.data(), start_.lower_multipliers.data() + n, zl);
+        std::copy(start_.upper_multipliers.data(), start_.upper_multipliers.data() + n, zu);
       }
       if (init_lambda) std::copy(start_.lambda.data(), start_.lambda.data() + m, lambda);
     }
@@ -91,8 +91,8 @@ class TnlpAdapter : public Ipopt::TNLP {
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     PrimalDual& s = out_.solution;
     s.z = Eigen::Map<const Eigen::VectorXd>(x, n);
-    s.z_lower = Eigen::Map<const Eigen::VectorXd>(zl, n);
-    s.z_upper = Eigen::Map<const Eigen::VectorXd>(zu, n);
+    s.lower_multipliers = Eigen::Map<const Eigen::VectorXd>(zl, n);
+    s.upper_multipliers = Eigen::Map<const Eigen::VectorXd>(zu, n);
     s.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
     out_.objective = obj;
     finalized_ = true;

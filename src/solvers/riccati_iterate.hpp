@@ -87,7 +87,8 @@ class Iterate {
   /// x_0 of the iterate (x̂, or the start's with initialise(…, start_x0)).
   State firstState() const { return st_[0].w.head<kNx>(); }
 
-  // The SQP's view of the iterate (sqp_solver.cpp): no barrier, slacks at the rows' values.
+  // The SQP's view of the iterate (riccati_iterate_sqp.cpp): no barrier, slacks at the rows'
+  // values.
   /// s = c clipped into the row bounds (after evaluate()).
   void clipSlacks();
   /// The QP of the step at the iterate: Hessian (per stage projected onto the positive
@@ -100,9 +101,8 @@ class Iterate {
   /// iterate itself for α = 0 (after evaluate()); false when not finite.
   bool merit(const StageOcp& ocp, double alpha, const std::vector<QpStage>& qp, double& theta,
              double& f);
-  /// ∇fᵀΔw and the largest multiplier of the QP (for the ℓ1 merit's penalty).
+  /// ∇fᵀΔw.
   double costSlope(const std::vector<QpStage>& qp) const;
-  static double maxMultiplier(const std::vector<QpStage>& qp, int N);
 
  private:
   std::vector<Stage> st_;

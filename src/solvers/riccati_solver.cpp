@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "quadnav/report/log.hpp"
+#include "quadnav/common/log.hpp"
 #include "riccati_iterate.hpp"
 
 namespace quadnav {

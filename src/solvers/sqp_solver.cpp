@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "quadnav/report/log.hpp"
+#include "quadnav/common/log.hpp"
 #include "riccati_iterate.hpp"
 
 namespace quadnav {
@@ -280,10 +280,14 @@ void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual
   ws.invalid = !ws.it.evaluate(ocp, options_.hessian);
   if (!ws.invalid) {
     ws.it.clipSlacks();
+    // Always convex: one QP step, no line search, no second try within the sample. (Trying the
+    // exact Hessian unprojected first, as SQP does, was measured to cost steps of 40-60 ms when
+    // that QP failed and had to be solved again.)
     ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact);
     if (options_.rti_feedback == RtiFeedback::kSensitivity) {
       ws.qp_result = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(options_, true));
       stats_.qp_iterations = ws.qp_result.iterations;
+      // The predictor needs the factors at the solution; a capped QP keeps its status.
       if (ws.qp_result.status != QpStatus::kFailure && !ws.qp_solver.factoriseAtSolution(ws.qp, N))
         ws.qp_result.status = QpStatus::kFailure;
     }

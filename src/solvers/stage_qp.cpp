@@ -73,6 +73,19 @@ double rhs(const QpStage& s, int i) {
       return -s.ru[i - 2 * kNw - s.m];
   }
 }
+// The stage's multiplier of inequality i (zl, zu, yl or yu).
+double& multiplier(QpStage& s, int i) {
+  switch (kind(i, s.m)) {
+    case kLowerBound:
+      return s.zl[i];
+    case kUpperBound:
+      return s.zu[i - kNw];
+    case kLowerRow:
+      return s.yl[i - 2 * kNw];
+    default:
+      return s.yu[i - 2 * kNw - s.m];
+  }
+}
 // v += c·a_i
 void addA(const QpStage& s, const RowPattern& nz, int i, double c, StageVector& v) {
   const Kind kd = kind(i, s.m);
@@ -144,24 +157,8 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     for (const int i : q.act) {
       q.e[i] = rhs(s, i);
       const double r = aDot(s, q.nz, i, s.dw) - q.e[i];
-      double z_prev = 1.0;
-      if (o.warm) {
-        switch (kind(i, s.m)) {
-          case kLowerBound:
-            z_prev = s.zl[i];
-            break;
-          case kUpperBound:
-            z_prev = s.zu[i - kNw];
-            break;
-          case kLowerRow:
-            z_prev = s.yl[i - 2 * kNw];
-            break;
-          default:
-            z_prev = s.yu[i - 2 * kNw - s.m];
-        }
-      }
       q.t[i] = o.warm ? std::max(r, o.warm_floor) : std::max(r, 1.0);
-      q.z[i] = o.warm ? std::max(z_prev, o.warm_floor) : 1.0;
+      q.z[i] = o.warm ? std::max(multiplier(s, i), o.warm_floor) : 1.0;
     }
   }
 }
@@ -343,21 +340,7 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     s.zu.setZero();
     s.yl.head(s.m).setZero();
     s.yu.head(s.m).setZero();
-    for (const int i : q.act) {
-      switch (kind(i, s.m)) {
-        case kLowerBound:
-          s.zl[i] = q.z[i];
-          break;
-        case kUpperBound:
-          s.zu[i - kNw] = q.z[i];
-          break;
-        case kLowerRow:
-          s.yl[i - 2 * kNw] = q.z[i];
-          break;
-        default:
-          s.yu[i - 2 * kNw - s.m] = q.z[i];
-      }
-    }
+    for (const int i : q.act) multiplier(s, i) = q.z[i];
   }
   return out;
 }
@@ -384,19 +367,8 @@ void StageQpSolver::sensitivity(std::vector<QpStage>& st, int N, const State& dx
     s.lambda += kkt_[k].lambda;
     for (const int i : q.act) {
       const double dz = -q.z[i] / q.t[i] * aDot(s, q.nz, i, d);
-      switch (kind(i, s.m)) {
-        case kLowerBound:
-          s.zl[i] = std::max(0.0, s.zl[i] + dz);
-          break;
-        case kUpperBound:
-          s.zu[i - kNw] = std::max(0.0, s.zu[i - kNw] + dz);
-          break;
-        case kLowerRow:
-          s.yl[i - 2 * kNw] = std::max(0.0, s.yl[i - 2 * kNw] + dz);
-          break;
-        default:
-          s.yu[i - 2 * kNw - s.m] = std::max(0.0, s.yu[i - 2 * kNw - s.m] + dz);
-      }
+      double& m = multiplier(s, i);
+      m = std::max(0.0, m + dz);
     }
   }
 }

@@ -48,7 +48,7 @@ TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
   State x = State::Zero();
   x[2] = -1.0;
   Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
-  Sensor sensor(MeasurementNoise{}, 3);
+  Sensor sensor(StateNoise{}, 3);
   for (int k = 0; k < 1000; ++k) {
     ASSERT_TRUE(run.step(k, ekf, sensor, x).second);
     const AugMatrix& P = ekf.covariance();
@@ -68,7 +68,7 @@ TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
   State x = State::Zero();
   x[2] = -1.0;
   Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
-  Sensor sensor(MeasurementNoise{}, 5);
+  Sensor sensor(StateNoise{}, 5);
   std::vector<State> xs;
   std::vector<Input> us;
   for (int k = 0; k < 300; ++k) {

@@ -155,8 +155,8 @@ TEST(MultipleShootingProblem, ShiftMovesStagesForward) {
   PrimalDual prev;
   prev.z = f.z;
   prev.lambda = f.lambda;
-  prev.z_lower = Eigen::VectorXd::Ones(f.z.size());
-  prev.z_upper = Eigen::VectorXd::Constant(f.z.size(), 2.0);
+  prev.lower_multipliers = Eigen::VectorXd::Ones(f.z.size());
+  prev.upper_multipliers = Eigen::VectorXd::Constant(f.z.size(), 2.0);
   MultipleShootingProblem next(f.course, OcpOptions{});
   const State x1 = f.z.segment<kNx>(17);
   next.configure(4, 0.1, x1, f.course.vehicle.params);

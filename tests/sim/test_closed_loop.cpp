@@ -127,7 +127,7 @@ class PoisonedRti : public OcpSolver {
         std::find(at_.begin(), at_.end(), step) == at_.end())
       return inner_.solveOcp(p, start, req);
     PrimalDual bad = start;
-    bad.z_lower.setConstant(std::nan(""));
+    bad.lower_multipliers.setConstant(std::nan(""));
     return inner_.solveOcp(p, bad, req);
   }
 

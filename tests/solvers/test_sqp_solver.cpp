@@ -171,7 +171,7 @@ TEST(RtiSolver, AFailedQpIsAFailedSolve) {
       full.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}}, {200, false});
   ASSERT_TRUE(converged.converged());
   PrimalDual poisoned = converged.solution;
-  poisoned.z_lower[kNw * 3 + kNx] = std::nan("");
+  poisoned.lower_multipliers[kNw * 3 + kNx] = std::nan("");
   SqpOptions gn;
   gn.hessian = HessianApproximation::kGaussNewton;  // the multipliers reach only the QP
   RtiSolver rti(gn);

@@ -11,22 +11,23 @@ inline constexpr int kNaug = kNx + kNtheta;  ///< 21
 using AugVector = Eigen::Matrix<double, kNaug, 1>;
 using AugMatrix = Eigen::Matrix<double, kNaug, kNaug>;
 
-/// Standard deviations of the measurement noise per group (spec/model.md: the whole state is
-/// measured every T_s with additive zero-mean Gaussian noise).
-struct MeasurementNoise {
+/// Standard deviations per group of the state: of a measurement's noise (spec/model.md: the
+/// whole state is measured every T_s with additive zero-mean Gaussian noise) or of the process
+/// noise per step.
+struct StateNoise {
   double position = 0.005;  ///< m
   double angle = 0.002;     ///< rad
   double velocity = 0.01;   ///< m/s
   double rate = 0.005;      ///< rad/s
   /// The 12 standard deviations in state order.
   State stddev() const;
-  MeasurementNoise scaled(double k) const;
+  StateNoise scaled(double k) const;
 };
 
 struct EkfOptions {
-  MeasurementNoise measurement;  ///< what the filter assumes (R)
-  /// Process noise per step on the vehicle states (Q_x), per group as in MeasurementNoise.
-  MeasurementNoise process{1e-4, 1e-4, 2e-3, 5e-3};
+  StateNoise measurement;  ///< what the filter assumes (R)
+  /// Process noise per step on the vehicle states (Q_x), per group as in StateNoise.
+  StateNoise process{1e-4, 1e-4, 2e-3, 5e-3};
   /// Random-walk standard deviation per step of each parameter, relative to its nominal value.
   double param_walk = 2e-3;
   /// Initial standard deviation of each parameter relative to nominal: ±20 % uniform has a

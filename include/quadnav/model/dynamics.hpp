@@ -68,13 +68,15 @@ StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th)
   const T F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
               u[3] * th[kThrustGain];
   StateT<T> dx;
-  dx.template head<3>() = x.template segment<3>(6);
-  dx.template segment<3>(3) = eulerRates<T>(x[3], x[4], x[9], x[10], x[11]);
-  const Eigen::Matrix<T, 3, 1> a = thrustAcceleration<T, P>(x[3], x[4], x[5], F, th);
-  dx[6] = a[0] - x[6] * drag_m;
-  dx[7] = a[1] - x[7] * drag_m;
-  dx[8] = a[2] - x[8] * drag_m + T(th[kGravity]);
-  dx.template tail<3>() = angularAcceleration<T, P, T>(x[9], x[10], x[11], u, th);
+  dx.template segment<3>(kPx) = x.template segment<3>(kVx);
+  dx.template segment<3>(kRoll) =
+      eulerRates<T>(x[kRoll], x[kPitch], x[kRateP], x[kRateQ], x[kRateR]);
+  const Eigen::Matrix<T, 3, 1> a = thrustAcceleration<T, P>(x[kRoll], x[kPitch], x[kYaw], F, th);
+  dx[kVx] = a[0] - x[kVx] * drag_m;
+  dx[kVy] = a[1] - x[kVy] * drag_m;
+  dx[kVz] = a[2] - x[kVz] * drag_m + T(th[kGravity]);
+  dx.template segment<3>(kRateP) =
+      angularAcceleration<T, P, T>(x[kRateP], x[kRateQ], x[kRateR], u, th);
   return dx;
 }
 

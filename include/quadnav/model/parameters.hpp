@@ -21,6 +21,22 @@ using State = StateT<double>;
 using Input = InputT<double>;
 using Params = ParamsT<double>;
 
+/// Index of each entry of the state x (spec/model.md).
+enum StateIndex : int {
+  kPx = 0,
+  kPy,
+  kPz,  ///< position, NED [m]
+  kRoll,
+  kPitch,
+  kYaw,  ///< ZYX Euler angles [rad]
+  kVx,
+  kVy,
+  kVz,  ///< velocity [m/s]
+  kRateP,
+  kRateQ,
+  kRateR,  ///< body rates [rad/s]
+};
+
 /// Index of each parameter in θ (spec/model.md, table "Parameters").
 enum ParamIndex : int {
   kMass = 0,

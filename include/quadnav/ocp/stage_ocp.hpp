@@ -18,22 +18,6 @@ inline constexpr int kNv = kNu + 1;    ///< controls of a stage: 4 rotor thrusts
 inline constexpr int kNw = kNx + kNv;  ///< variables of a stage w_k = (x_k, v_k)
 inline constexpr int kSlack = kNx + kNu;  ///< index of the slack s_k in w_k
 
-/// Index of each entry of the state x (spec/model.md), beside ParamIndex.
-enum StateIndex : int {
-  kPx = 0,
-  kPy,
-  kPz,  ///< position, NED [m]
-  kRoll,
-  kPitch,
-  kYaw,  ///< ZYX Euler angles [rad]
-  kVx,
-  kVy,
-  kVz,  ///< velocity [m/s]
-  kRateP,
-  kRateQ,
-  kRateR,  ///< body rates [rad/s]
-};
-
 using StageVector = Eigen::Matrix<double, kNw, 1>;
 using StageMatrix = Eigen::Matrix<double, kNw, kNw>;
 using DynamicsJacobian = Eigen::Matrix<double, kNx, kNw>;  ///< ∂F/∂w_k = [A_k B_k], slack column 0

@@ -24,7 +24,7 @@ enum class DelayMode {
 struct ClosedLoopOptions {
   NmpcOptions nmpc;
   EkfOptions ekf;
-  MeasurementNoise noise;    ///< what the sensor adds (the EKF assumes ekf.measurement)
+  StateNoise noise;          ///< what the sensor adds (the EKF assumes ekf.measurement)
   double input_noise = 0.0;  ///< std of an additive disturbance on each rotor thrust [N]
   int plant_substeps = 10;
   std::uint64_t seed = 1;  ///< sensor and input-disturbance noise

@@ -20,7 +20,7 @@ Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::
 
 /// "none", "default" or a scale factor K ≥ 0 of the default measurement noise; throws
 /// std::invalid_argument naming the text otherwise.
-MeasurementNoise measurementNoiseFrom(const std::string& text);
+StateNoise measurementNoiseFrom(const std::string& text);
 
 /// Everything the plant recorded: the state at t = 0 and after every sub-step, and the input
 /// applied on the interval that starts at each sample (spec/outputs.md, plant.csv).
@@ -59,7 +59,7 @@ class Plant {
 /// Full-state measurement with additive Gaussian noise (deterministic for a seed).
 class Sensor {
  public:
-  Sensor(const MeasurementNoise& noise, std::uint64_t seed) : std_(noise.stddev()), rng_(seed) {}
+  Sensor(const StateNoise& noise, std::uint64_t seed) : std_(noise.stddev()), rng_(seed) {}
   State measure(const State& x);
 
  private:

@@ -37,10 +37,10 @@ class SparseNlp {
 
 /// A primal–dual point: variables, constraint multipliers, bound multipliers (≥ 0).
 struct PrimalDual {
-  Eigen::VectorXd z;
-  Eigen::VectorXd lambda;
-  Eigen::VectorXd z_lower;
-  Eigen::VectorXd z_upper;
+  Eigen::VectorXd z;                  ///< variables
+  Eigen::VectorXd lambda;             ///< constraint multipliers (IPOPT's signs)
+  Eigen::VectorXd lower_multipliers;  ///< of the variables' lower bounds (≥ 0)
+  Eigen::VectorXd upper_multipliers;  ///< of the variables' upper bounds (≥ 0)
   /// Whether the multipliers are meaningful (a warm start needs them).
   bool hasDuals() const { return lambda.size() > 0; }
 };

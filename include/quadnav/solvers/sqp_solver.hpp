@@ -77,6 +77,7 @@ class SqpSolver : public OcpSolver {
 /// holds the time outside the feedback phase (preparation, and the bookkeeping after the step).
 class RtiSolver : public OcpSolver {
  public:
+  /// `options` for the RTI steps, `first` for the full solves (its own Hessian option).
   explicit RtiSolver(SqpOptions options = {}, RiccatiOptions first = {});
   ~RtiSolver() override;
   std::string name() const override { return "rti"; }

@@ -1,4 +1,4 @@
-#include "quadnav/report/log.hpp"
+#include "quadnav/common/log.hpp"
 
 #include <atomic>
 #include <cstdio>

@@ -1,0 +1,18 @@
+#pragma once
+// The result lines of `quadnav verify` (one JSON object per run, docs/spec/outputs.md): read
+// back and checked (for --merge), and summarised.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace quadnav::app {
+
+/// Prints the batch summary: runs, success with its Wilson interval, failures by reason, compute.
+void printSummary(const std::vector<nlohmann::json>& lines);
+/// What is wrong with a result line ("" when nothing): the keys verify writes, each of its type.
+std::string resultLineProblem(const nlohmann::json& line);
+/// The lines of the files, one per run (the first kept when a run appears twice, with a
+/// warning), in run order; a UsageError naming file and line for a malformed one.
+std::vector<nlohmann::json> readLines(const std::vector<std::string>& files);
+
+}  // namespace quadnav::app

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# One open-loop solve of every bundled course from its A* guess with each solver, at the default
+# tolerances and at 1e-8, pinned to one core: status, iterations, QP iterations, time, objective.
+# Run: bench/bench_open_loop.sh [path/to/quadnav]   SOLVERS="riccati ipopt sqp" selects solvers.
+set -euo pipefail
+Q=$(realpath "${1:-build/quadnav}")
+cd "$(dirname "$0")/.."
+solvers=${SOLVERS:-riccati ipopt sqp}
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+tight() {  # the solver's own option flag for each termination tolerance
+  local flag=$1
+  for k in tol constr_viol_tol dual_inf_tol compl_inf_tol; do printf -- '%s %s=1e-8 ' "$flag" "$k"; done
+  [ "$flag" = --sqp ] || printf -- '%s acceptable_iter=0 ' "$flag"
+}
+printf '%-9s %-8s %-6s %-14s %5s %6s %9s %s\n' course solver tol status iter qp_it time_s objective
+for c in default rotated flyover narrow10 maze; do
+  for sv in $solvers; do
+    flag="--$sv"
+    for tol in default 1e-8; do
+      opts=""
+      # shellcheck disable=SC2046
+      [ "$tol" = 1e-8 ] && opts="$(tight "$flag") --max-iter 1000"
+      # shellcheck disable=SC2086
+      taskset -c 1 "$Q" solve "courses/$c.json" --solver "$sv" $opts --out "$tmp/s" \
+        >/dev/null 2>&1 || true
+      python3 - "$tmp/s/summary.json" "$c" "$sv" "$tol" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+print(f"{sys.argv[2]:<9} {sys.argv[3]:<8} {sys.argv[4]:<6} {s['solver_status']:<14} "
+      f"{s['iterations']:>5} {s.get('qp_iterations', 0):>6} {s['solve_time_s']:>9.3f} "
+      f"{s['objective']:.8g}")
+PY
+    done
+  done
+done

@@ -1,0 +1,115 @@
+#include <algorithm>
+#include <cmath>
+
+#include "riccati_iterate.hpp"
+
+// The iterate from and to the flat layout of MultipleShootingProblem (the PrimalDual that
+// warm starts and results travel in, IPOPT's multiplier signs).
+namespace quadnav::riccati {
+
+namespace {
+constexpr double kBig = 1e19;  // a flat-layout bound this large is none
+bool bounded(double b) { return std::isfinite(b) && std::abs(b) < kBig; }
+// IPOPT's push of a starting value inside [lo, hi] (bound_push = bound_frac = push).
+double pushInside(double v, double lo, double hi, bool hl, bool hh, double push) {
+  const double pl = hh && hl ? std::min(push * std::max(1.0, std::abs(lo)), push * (hi - lo))
+                             : push * std::max(1.0, std::abs(lo));
+  const double pu = hh && hl ? std::min(push * std::max(1.0, std::abs(hi)), push * (hi - lo))
+                             : push * std::max(1.0, std::abs(hi));
+  if (hl) v = std::max(v, lo + pl);
+  if (hh) v = std::min(v, hi - pu);
+  return v;
+}
+}  // namespace
+
+void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push,
+                         double mu, bool start_x0) {
+  const int N = N_;
+  const int M = static_cast<int>(ocp.obstacleConstraints().size());
+  const int flat_rows = kNx + 1 + StageOcp::kBoxRows + M;  // per block of the flat layout
+  const bool duals = warm && start.hasDuals();
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    const int n = k < N ? kNw : kNx;
+    s.w.setZero();
+    s.w.head(n) = start.z.segment(kNw * k, n);
+    if (k == 0 && !start_x0) s.w.head<kNx>() = ocp.initialState();
+    ocp.bounds(k, s.lo, s.hi);
+    for (int i = 0; i < kNw; ++i) {
+      s.free[i] = i < n && !(k == 0 && i < kNx);
+      s.has_lo[i] = s.free[i] && bounded(s.lo[i]);
+      s.has_hi[i] = s.free[i] && bounded(s.hi[i]);
+      s.fixed[i] = s.has_lo[i] && s.has_hi[i] && s.lo[i] == s.hi[i];
+      if (s.fixed[i]) {
+        s.w[i] = s.lo[i];
+        s.has_lo[i] = s.has_hi[i] = s.free[i] = false;
+      } else {
+        s.w[i] = pushInside(s.w[i], s.lo[i], s.hi[i], s.has_lo[i], s.has_hi[i], push);
+      }
+    }
+    s.m = ocp.rows(k);
+    ocp.rowBounds(k, s.rl.data(), s.ru.data());
+    ocp.rowValues(k, s.w, s.c.data());
+    for (int i = 0; i < s.m; ++i) {
+      s.row_lo[i] = bounded(s.rl[i]);
+      s.row_hi[i] = bounded(s.ru[i]);
+      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+    }
+    // Multipliers: the start's (flat layout, IPOPT's signs) or centred on μ.
+    s.lambda.setZero();
+    s.y.head(s.m).setZero();
+    if (duals) {
+      if (k >= 1) s.lambda = -start.lambda.segment<kNx>(flat_rows * (k - 1));
+      if (k < N) s.y[0] = start.lambda[flat_rows * k + kNx];
+      if (k >= 1) {
+        const int off = ocp.positionRowOffset(k);
+        for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
+          s.y[off + j] = start.lambda[flat_rows * (k - 1) + kNx + 1 + j];
+      }
+    }
+    for (int i = 0; i < kNw; ++i) {
+      const double dl = s.w[i] - s.lo[i], du = s.hi[i] - s.w[i];
+      s.zl[i] = !s.has_lo[i] ? 0.0
+                : duals      ? std::max(start.lower_multipliers[kNw * k + i], push)
+                             : mu / dl;
+      s.zu[i] = !s.has_hi[i] ? 0.0
+                : duals      ? std::max(start.upper_multipliers[kNw * k + i], push)
+                             : mu / du;
+    }
+    for (int i = 0; i < s.m; ++i) {
+      s.vl[i] = !s.row_lo[i] ? 0.0 : duals ? std::max(-s.y[i], push) : mu / (s.s[i] - s.rl[i]);
+      s.vu[i] = !s.row_hi[i] ? 0.0 : duals ? std::max(s.y[i], push) : mu / (s.ru[i] - s.s[i]);
+    }
+  }
+}
+
+PrimalDual Iterate::flat(const StageOcp& ocp) const {
+  const int N = N_;
+  const int M = static_cast<int>(ocp.obstacleConstraints().size());
+  const int flat_rows = kNx + 1 + StageOcp::kBoxRows + M;
+  PrimalDual out;
+  const int n = kNw * N + kNx;
+  out.z.resize(n);
+  out.lower_multipliers.setZero(n);
+  out.upper_multipliers.setZero(n);
+  out.lambda.resize(flat_rows * N);
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    const int len = k < N ? kNw : kNx;
+    out.z.segment(kNw * k, len) = s.w.head(len);
+    out.lower_multipliers.segment(kNw * k, len) = s.zl.head(len);
+    out.upper_multipliers.segment(kNw * k, len) = s.zu.head(len);
+    if (k < N) {
+      out.lambda.segment<kNx>(flat_rows * k) = -st_[k + 1].lambda;
+      out.lambda[flat_rows * k + kNx] = s.y[0];
+    }
+    if (k >= 1) {
+      const int off = ocp.positionRowOffset(k);
+      for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
+        out.lambda[flat_rows * (k - 1) + kNx + 1 + j] = s.y[off + j];
+    }
+  }
+  return out;
+}
+
+}  // namespace quadnav::riccati
