@@ -61,6 +61,7 @@ add_library(quadnav_core
   src/ocp/nmpc.cpp
   src/ocp/solution_check.cpp
   src/ocp/open_loop.cpp
+  src/ocp/hover_lqr.cpp
   src/solvers/nlp.cpp
   src/solvers/riccati_recursion.cpp
   src/solvers/riccati_iterate.cpp
@@ -79,6 +80,7 @@ add_library(quadnav_core
   src/sim/plant.cpp
   src/sim/flight_check.cpp
   src/sim/closed_loop.cpp
+  src/sim/faults.cpp
   src/sim/flight_files.cpp
   src/sim/identification.cpp
 )

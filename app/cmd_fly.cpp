@@ -93,7 +93,8 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double p
                    {"terminal_margin_steps", a.control.terminal_margin},
                    {"guess", a.control.guess},
                    {"horizon", a.control.horizon},
-                   {"estimator", !a.no_estimator}};
+                   {"estimator", !a.no_estimator},
+                   {"faults", faultsJson(a.control)}};
   return setup;
 }
 

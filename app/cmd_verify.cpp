@@ -63,7 +63,11 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
          << (a.control.guess != "astar" ? " --guess " + a.control.guess : "")
          << (a.control.solver != "riccati" ? " --solver " + a.control.solver : "")
          << (!a.control.hessian.empty() ? " --hessian " + a.control.hessian : "")
-         << (a.control.delay != "none" ? " --delay " + a.control.delay : "");
+         << (a.control.delay != "none" ? " --delay " + a.control.delay : "")
+         << (!a.control.rotor_fault.empty() ? " --rotor-fault " + a.control.rotor_fault : "");
+  if (a.control.wind > 0.0) replay << " --wind " << a.control.wind;
+  if (a.control.outliers > 0.0) replay << " --outliers " << a.control.outliers;
+  if (a.control.dropout > 0.0) replay << " --dropout " << a.control.dropout;
   return replay.str();
 }
 
@@ -99,7 +103,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"perturb", a.perturb},
               {"noise", a.noise},
               {"solver", a.control.solver},
-              {"delay", a.control.delay}}}};
+              {"delay", a.control.delay},
+              {"faults", faultsJson(a.control)}}}};
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
   Trajectory guess;
@@ -130,6 +135,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   line["step_times_s"] = st;
   line["feasible"] = true;
   line["success"] = r.verdict.success;
+  line["safe"] = r.verdict.clearance.collisionFree();
   line["failures"] = r.verdict.failures;
   line["reached_at_s"] = r.verdict.reached_at_s ? json(*r.verdict.reached_at_s) : json(nullptr);
   line["min_clearance_m"] = r.verdict.clearance.min_clearance;

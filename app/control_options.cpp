@@ -74,6 +74,23 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                     "samples later, with the state predicted over them) or measured (after the "
                     "step's measured compute time; not deterministic)")
         ->capture_default_str();
+    cmd->add_option("--rotor-fault", a.rotor_fault,
+                    "Rotor I (1-4) delivers F x its command from time T on: I:F@T, e.g. "
+                    "2:0.8@3.0 (the EKF is not told)");
+    cmd->add_option("--wind", a.wind,
+                    "Wind of this mean speed [m/s] in a random horizontal direction, with gusts "
+                    "(acts through drag)")
+        ->check(CLI::Range(0.0, 20.0))
+        ->capture_default_str();
+    cmd->add_option("--outliers", a.outliers,
+                    "Probability that a measurement is a gross outlier (the EKF's chi2 gate "
+                    "rejects it)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    cmd->add_option("--dropout", a.dropout,
+                    "Probability that a measurement is lost (the EKF predicts through it)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_flag("--no-warm-start", a.no_warm_start,
                   "Start every solve from the shifted primal only");
   }
@@ -176,6 +193,22 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--delay ") + e.what());
   }
+  if (!a.rotor_fault.empty()) try {
+      setRotorFault(o.faults, a.rotor_fault);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--rotor-fault ") + e.what());
+    }
+  o.faults.wind_speed = a.wind;
+  o.faults.outlier_prob = a.outliers;
+  o.faults.dropout_prob = a.dropout;
+}
+
+nlohmann::json faultsJson(const ControlArgs& a) {
+  return {{"rotor_fault",
+           a.rotor_fault.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.rotor_fault)},
+          {"wind_mps", a.wind},
+          {"outliers", a.outliers},
+          {"dropout", a.dropout}};
 }
 
 bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Trajectory& guess,

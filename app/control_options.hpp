@@ -36,6 +36,10 @@ struct ControlArgs {
   int min_horizon = NmpcOptions{}.min_horizon;
   bool no_warm_start = false;
   std::string delay = "none";  ///< none, STEPS (≥ 1) or measured
+  std::string rotor_fault;     ///< I:F@T, empty: none
+  double wind = 0.0;           ///< mean wind speed [m/s]
+  double outliers = 0.0;       ///< probability of a gross outlier per measurement
+  double dropout = 0.0;        ///< probability of a lost measurement
   std::string log_level = "warning";
 };
 
@@ -54,8 +58,10 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
 /// otherwise), then removes the files `run_files` an earlier run may have left there.
 void prepareOutputDirectory(const std::string& dir, const std::vector<std::string>& run_files);
 NmpcOptions nmpcOptions(const ControlArgs& a);
-/// The closed loop's controller options: NMPC, delay (--delay, a UsageError when malformed).
+/// The closed loop's controller options: NMPC, delay, faults (a UsageError when malformed).
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);
+/// The fault options as summary.json and verify's lines record them.
+nlohmann::json faultsJson(const ControlArgs& a);
 
 /// Plans the course with A* (or nothing for --guess straight) and builds the first guess;
 /// returns false with `why` set when A* finds no path.

@@ -13,7 +13,7 @@ namespace quadnav::app {
 using nlohmann::json;
 
 void printSummary(const std::vector<json>& lines) {
-  int feasible = 0, ok = 0, crashed = 0;
+  int feasible = 0, ok = 0, crashed = 0, safe_failures = 0;
   std::map<std::string, int> reasons;
   std::vector<double> totals, p99s;
   int fallbacks = 0, misses = 0, steps = 0;
@@ -24,7 +24,10 @@ void printSummary(const std::vector<json>& lines) {
       continue;
     }
     ++feasible;
-    if (l.value("success", false)) ++ok;
+    if (l.value("success", false))
+      ++ok;
+    else if (l.value("safe", false))
+      ++safe_failures;
     for (const auto& f : l.value("failures", json::array()))
       ++reasons[failureReason(f.get<std::string>())];
     if (l.contains("compute")) {
@@ -41,6 +44,11 @@ void printSummary(const std::vector<json>& lines) {
   std::printf("success  %d / %d feasible = %.1f %% (95 %% Wilson interval %.1f – %.1f %%)\n", ok,
               feasible, feasible ? 100.0 * ok / feasible : 0.0, 100 * lo, 100 * hi);
   for (const auto& [r, n] : reasons) std::printf("failures %-28s %d\n", r.c_str(), n);
+  if (ok < feasible)
+    std::printf(
+        "safe     %d of the %d failed flights stayed inside the box and outside every "
+        "obstacle\n",
+        safe_failures, feasible - ok);
   if (!totals.empty())
     std::printf(
         "compute  per course min %.2f, median %.2f, p90 %.2f, max %.2f s; per-step p99 "
@@ -54,7 +62,7 @@ void printSummary(const std::vector<json>& lines) {
 std::string resultLineProblem(const json& l) {
   if (!l.is_object()) return "not a JSON object";
   if (!l.contains("run") || !l["run"].is_number_integer()) return "\"run\" must be an integer";
-  for (const char* k : {"feasible", "success", "crashed"})
+  for (const char* k : {"feasible", "success", "crashed", "safe"})
     if (l.contains(k) && !l[k].is_boolean()) return std::string("\"") + k + "\" must be true/false";
   for (const char* k : {"obstacles"})
     if (l.contains(k) && !l[k].is_number_integer())

@@ -165,15 +165,18 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.input_noise = input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
-  setup.control = {{"solver", solver},
-                   {"hessian", solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian))
-                                                 : nlohmann::json()},
-                   {"delay", delay},
-                   {"deterministic", opt.delay != DelayMode::kMeasured},
-                   {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
-                   {"guess", "astar"},
-                   {"horizon", "shrinking"},
-                   {"estimator", estimator}};
+  setup.control = {
+      {"solver", solver},
+      {"hessian",
+       solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
+      {"delay", delay},
+      {"deterministic", opt.delay != DelayMode::kMeasured},
+      {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
+      {"guess", "astar"},
+      {"horizon", "shrinking"},
+      {"estimator", estimator},
+      {"faults",  // the module flies without injected faults
+       {{"rotor_fault", nullptr}, {"wind_mps", 0.0}, {"outliers", 0.0}, {"dropout", 0.0}}}};
   FlightOutcome out;
   out.success = r.verdict.success;
   std::vector<Eigen::VectorXd> plant(r.plant.t.size());
@@ -204,7 +207,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
     pos = end + 1;
   }
   for (std::size_t col = 0; col < cols.size(); ++col) {
-    if (cols[col] == "status" || cols[col] == "solver_status") {
+    if (cols[col] == "status" || cols[col] == "solver_status" || cols[col] == "input_source") {
       out.steps[py::str(cols[col])] = cells[col];
     } else {
       py::array_t<double> a(static_cast<py::ssize_t>(cells[col].size()));

@@ -14,6 +14,7 @@ add_executable(quadnav_tests
   planning/test_astar.cpp
   planning/test_path.cpp
   ocp/test_obstacle_constraint.cpp
+  ocp/test_hover_lqr.cpp
   ocp/test_multiple_shooting_problem.cpp
   ocp/test_course_solves.cpp
   solvers/test_ipopt_solver.cpp
@@ -23,6 +24,7 @@ add_executable(quadnav_tests
   solvers/test_sqp_solver.cpp
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
+  sim/test_faults.cpp
   report/test_reports.cpp
   regressions/test_regressions.cpp
 )

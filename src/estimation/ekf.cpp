@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <limits>
 
 #include "quadnav/model/discrete_model.hpp"
 
@@ -52,6 +53,7 @@ void Ekf::predict(const Input& u) {
 }
 
 bool Ekf::update(const State& y) {
+  nis_ = std::numeric_limits<double>::quiet_NaN();
   if (!y.allFinite()) {
     ++rejected_;
     return false;
@@ -63,9 +65,23 @@ bool Ekf::update(const State& y) {
     ++rejected_;
     return false;
   }
+  const State innovation = y - s_.head<kNx>();
+  nis_ = innovation.dot(llt.solve(innovation));
+  // χ² gate: a measurement this unlikely under the filter's own covariance is an outlier. After
+  // gate_patience rejections in a row the filter itself is suspect (an unmodelled fault, not an
+  // outlier): it takes every measurement again until one passes the gate.
+  if (opt_.gate > 0.0 && nis_ > opt_.gate && !resync_) {
+    if (++gated_in_a_row_ <= opt_.gate_patience) {
+      ++rejected_;
+      return false;
+    }
+    resync_ = true;
+  }
+  if (nis_ <= opt_.gate) resync_ = false;
+  gated_in_a_row_ = 0;
   const Eigen::Matrix<double, kNaug, kNx> PHt = P_.leftCols<kNx>();
   const Eigen::Matrix<double, kNaug, kNx> K = llt.solve(PHt.transpose()).transpose();
-  s_ += K * (y - s_.head<kNx>());
+  s_ += K * innovation;
   // Joseph form: P = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
   AugMatrix IKH = AugMatrix::Identity();
   IKH.leftCols<kNx>() -= K;

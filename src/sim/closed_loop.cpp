@@ -4,10 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "quadnav/common/log.hpp"
 #include "quadnav/model/discrete_model.hpp"
+#include "quadnav/ocp/hover_lqr.hpp"
+#include "quadnav/sim/faults.hpp"
 
 namespace quadnav {
 
@@ -33,6 +37,28 @@ void setDelay(ClosedLoopOptions& o, const std::string& text) {
   o.delay = DelayMode::kSteps;
   o.delay_steps = d;
 }
+
+namespace {
+// `g` without its first `steps` intervals (the guess of a cold solve at that step).
+Trajectory shiftedBy(const Trajectory& g, int steps) {
+  Trajectory out = g;
+  const int n = std::min<int>(steps, static_cast<int>(g.u.size()) - 1);
+  if (n > 0) {
+    out.x.erase(out.x.begin(), out.x.begin() + n);
+    out.u.erase(out.u.begin(), out.u.begin() + n);
+  }
+  return out;
+}
+
+std::optional<HoverLqr> makeLqr(const Params& theta, double dt, const VehicleLimits& lim) {
+  try {
+    return HoverLqr(theta, dt, lim);
+  } catch (const std::runtime_error& e) {
+    log::warning(std::string("no LQR fallback: ") + e.what());
+    return std::nullopt;
+  }
+}
+}  // namespace
 
 FlightResult flyClosedLoop(const Course& course, const Params& true_params, const Trajectory& guess,
                            const ClosedLoopOptions& opt, OcpSolver& solver) {
@@ -62,6 +88,11 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   }
   Input previous_input = Input::Constant(hoverThrust(nominal));  // held under kMeasured
 
+  FaultInjector faults(opt.faults, opt.seed, dt);
+  State last_y = course.start.state();  // the last measurement delivered
+  std::optional<HoverLqr> lqr;          // the fallback's gain, from θ̂ when a fallback begins
+  Eigen::Vector3d hold_point = course.start.position;
+  bool holding = false;
   Trajectory last_plan;  // the plan the applied inputs come from
   int plan_age = 0;      // control steps since last_plan was computed
   bool have_plan = false;
@@ -75,10 +106,26 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     StepLog entry;
     entry.t = j * dt;
     entry.y = sensor.measure(plant.state());
-    entry.measurement_rejected = !ekf.update(entry.y);
-    if (entry.measurement_rejected)
-      log::warning("step " + std::to_string(j) + ": measurement rejected (non-finite)");
-    const State x_hat = opt.use_estimator ? ekf.state() : entry.y;
+    if (faults.deliver(entry.y, entry.outlier)) {
+      last_y = entry.y;
+      entry.measurement_rejected = !ekf.update(entry.y);
+      entry.nis = ekf.lastNis();
+      if (entry.measurement_rejected) {
+        ++out.measurements_rejected;
+        if (entry.y.allFinite())
+          log::info("step " + std::to_string(j) + ": measurement rejected by the chi2 gate (NIS " +
+                    std::to_string(entry.nis) + ")");
+        else
+          log::warning("step " + std::to_string(j) + ": measurement rejected (non-finite)");
+      }
+    } else {
+      entry.dropped = true;
+      entry.nis = std::numeric_limits<double>::quiet_NaN();
+      entry.y.setConstant(std::numeric_limits<double>::quiet_NaN());
+      ++out.dropouts;
+    }
+    if (entry.outlier) ++out.outliers;
+    const State x_hat = opt.use_estimator ? ekf.state() : last_y;
     const Params th_hat = opt.use_estimator ? ekf.params() : nominal;
     entry.x_est = ekf.state();
     entry.th_est = ekf.params();
@@ -87,9 +134,26 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     // The state the new input will meet: x̂ predicted over the inputs already sent.
     State x_start = x_hat;
     for (const Input& up : pending) x_start = discreteStep<double, double>(x_start, up, th_hat, dt);
+    // After reseed_after failed steps in a row, drop the warm start: the next solve is cold
+    // from a fresh guess (from the current state when the caller gives one).
+    if (opt.reseed_after > 0 && consecutive > 0 && consecutive % opt.reseed_after == 0 &&
+        x_start.allFinite()) {
+      mpc.reset();
+      entry.reseeded = true;
+      ++out.reseeds;
+      log::warning("step " + std::to_string(j) + ": " + std::to_string(consecutive) +
+                   " failed steps in a row, the solver is re-seeded");
+    }
+    Trajectory cold_guess;
+    if (!mpc.warm()) {
+      if (entry.reseeded && opt.reseed_guess)
+        cold_guess = opt.reseed_guess(j + d, x_start);
+      else
+        cold_guess = shiftedBy(delayed_guess, j);
+    }
     NmpcStep s;
     if (x_start.allFinite()) {
-      s = mpc.solve(j + d, x_start, th_hat, &delayed_guess);
+      s = mpc.solve(j + d, x_start, th_hat, &cold_guess);
     } else {
       s.result.status = SolveStatus::kFailure;
       s.result.solver_status = "invalid_state_estimate";
@@ -116,19 +180,37 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       consecutive = 0;
       if (usable_cap) ++out.capped_applied;
       entry.u = s.plan.u[0];
+      holding = false;
     } else {
       entry.fallback = true;
       ++out.fallbacks;
       out.max_consecutive_fallbacks = std::max(out.max_consecutive_fallbacks, ++consecutive);
       ++plan_age;
-      if (have_plan && !last_plan.u.empty())
-        entry.u = last_plan.u[std::min<std::size_t>(plan_age, last_plan.u.size() - 1)];
-      else
+      // A stabilising feedback on the estimate, never an open-loop replay: LQR about hover
+      // with θ̂ tracks the last plan for a while, then brakes to and holds a point.
+      if (consecutive == 1 || !lqr) lqr = makeLqr(th_hat, dt, lim);
+      const bool track = have_plan && plan_age < opt.fallback_track_steps &&
+                         plan_age < static_cast<int>(last_plan.u.size());
+      if (!lqr) {
         entry.u = Input::Constant(hoverThrust(th_hat));
+        entry.input_source = "hover";
+      } else if (track && x_start.allFinite()) {
+        entry.u = lqr->track(x_start, last_plan.x[plan_age], last_plan.u[plan_age]);
+        hold_point = last_plan.x[plan_age].head<3>();
+        entry.input_source = "track";
+      } else {
+        if (!holding) {
+          if (!have_plan) hold_point = (x_start.allFinite() ? x_start : x_hat).head<3>();
+          holding = true;
+        }
+        entry.u = x_start.allFinite() ? lqr->hold(x_start, hold_point)
+                                      : Input::Constant(hoverThrust(th_hat));
+        entry.input_source = "hold";
+      }
       log::warning("step " + std::to_string(j) + ": solve " +
                    std::string(toString(s.result.status)) + " (" + s.result.solver_status + ")" +
-                   (finite ? "" : " with non-finite values") + ", fallback to " +
-                   (have_plan ? "the shifted previous plan" : "hover"));
+                   (finite ? "" : " with non-finite values") + ", fallback: LQR " +
+                   (entry.input_source == "track" ? "tracking the last plan" : "holding"));
     }
     entry.u = entry.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     if (d > 0) {  // the new input goes to the back of the queue; the front is applied now
@@ -164,7 +246,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     if (entry.deadline_miss) ++out.deadline_misses;
     out.compute_total_s += entry.step_time_s;
     out.steps.push_back(entry);
-    plant.step(held_input, held, u_plant);
+    plant.setWind(faults.wind());
+    plant.step(faults.rotors(held_input, entry.t), held, faults.rotors(u_plant, entry.t));
     if (opt.progress) opt.progress(j + 1, steps);
   }
   if (out.max_consecutive_fallbacks >= 5)

@@ -36,7 +36,8 @@ std::vector<std::string> stepsColumns() {
     c.push_back(n);
   for (const auto& n : kParamNames) c.push_back("sd_" + std::string(n));
   for (const char* n : {"horizon", "solver_status", "step_time_s", "deadline_miss", "prepare_s",
-                        "feedback_s", "qp_iterations"})
+                        "feedback_s", "qp_iterations", "nis", "measurement_rejected", "dropped",
+                        "outlier", "input_source", "reseeded"})
     c.push_back(n);
   return c;
 }
@@ -57,7 +58,9 @@ std::string stepsCsv(const FlightResult& r) {
     s += "," + std::to_string(l.horizon) + "," + l.solver_status + "," +
          formatNumber(l.step_time_s) + "," + (l.deadline_miss ? "1" : "0") + "," +
          formatNumber(l.prepare_s) + "," + formatNumber(l.feedback_s) + "," +
-         std::to_string(l.qp_iterations) + "\n";
+         std::to_string(l.qp_iterations) + "," + formatNumber(l.nis) + "," +
+         (l.measurement_rejected ? "1" : "0") + "," + (l.dropped ? "1" : "0") + "," +
+         (l.outlier ? "1" : "0") + "," + l.input_source + "," + (l.reseeded ? "1" : "0") + "\n";
   }
   return s;
 }
@@ -67,10 +70,11 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
   const FlightVerdict& v = r.verdict;
   const Params& truth = r.true_params;
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
-  std::vector<double> step_times, feedback_times;
+  std::vector<double> step_times, feedback_times, nis;
   for (const auto& s : r.steps) {
     step_times.push_back(s.step_time_s);
     feedback_times.push_back(s.feedback_s);
+    if (std::isfinite(s.nis)) nis.push_back(s.nis);
   }
   // Identification judged by what matters: the combinations that enter f, and the prediction
   // error on the true trajectory at the control steps.
@@ -117,7 +121,15 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
                 {"fallbacks", r.fallbacks},
                 {"deadline_misses", r.deadline_misses},
                 {"max_consecutive_fallbacks", r.max_consecutive_fallbacks},
+                {"reseeds", r.reseeds},
                 {"capped_iterates_applied", r.capped_applied}}},
+              {"safe", v.clearance.collisionFree()},
+              {"estimator",
+               {{"measurements_rejected", r.measurements_rejected},
+                {"outliers_injected", r.outliers},
+                {"dropouts", r.dropouts},
+                {"nis_median", percentile(nis, 0.5)},
+                {"nis_p99", percentile(nis, 0.99)}}},
               {"params_true", paramsJson(truth)},
               {"params_estimated", paramsJson(th_hat)},
               {"identifiable", ident},

@@ -76,7 +76,7 @@ head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_
 # The other solvers: SQP to convergence, and RTI with its phases in steps.csv.
 expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "$tmp/sqp"
 expect 0 "phases   feedback median" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
-head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations$' || { echo "FAIL: steps.csv has no RTI phase columns"; fail=1; }
+head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded$' || { echo "FAIL: steps.csv has no RTI phase columns"; fail=1; }
 grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys

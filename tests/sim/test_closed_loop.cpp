@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/hover_lqr.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
@@ -261,7 +262,7 @@ TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
   }
 }
 
-TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
+TEST(ClosedLoop, FailedSolvesFallBackToLqrOnTheLastPlanAndReseed) {
   const Course c = bundledCourse("default");
   FailingSolver solver({10, 11, 12, 40});
   const FlightResult r =
@@ -271,24 +272,65 @@ TEST(ClosedLoop, FailedSolvesFallBackToTheShiftedPlanAndAreCounted) {
   EXPECT_TRUE(r.steps[10].fallback);
   EXPECT_EQ(r.steps[10].status, SolveStatus::kFailure);
   EXPECT_FALSE(r.steps[13].fallback);
-  // The fallback input is the previous plan shifted: steps 10, 11, 12 apply step 9's plan at
-  // indices 1, 2, 3.
+  // The fallback is feedback, not a replay: LQR about hover with θ̂ of step 10 tracks step 9's
+  // plan at indices 1, 2, 3 from the estimate.
   ASSERT_EQ(solver.plans.count(9), 1u);
-  EXPECT_EQ(r.steps[10].u, solver.plans[9].u[1]);
-  EXPECT_EQ(r.steps[11].u, solver.plans[9].u[2]);
-  EXPECT_EQ(r.steps[12].u, solver.plans[9].u[3]);
+  const HoverLqr lqr(r.steps[10].th_est, c.timing.sample_time, c.vehicle.limits);
+  for (int k : {1, 2, 3}) {
+    const StepLog& l = r.steps[9 + k];
+    EXPECT_EQ(l.input_source, "track") << k;
+    EXPECT_EQ(l.u, lqr.track(l.x_est, solver.plans[9].x[k], solver.plans[9].u[k])) << k;
+    EXPECT_NE(l.u, solver.plans[9].u[k]) << k;
+  }
+  // Three failures in a row: the solver is re-seeded (a cold solve) at step 13.
+  EXPECT_TRUE(r.steps[13].reseeded);
+  EXPECT_FALSE(r.steps[41].reseeded);
+  EXPECT_EQ(r.reseeds, 1);
   EXPECT_EQ(r.steps[13].u, solver.plans[13].u[0]);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
 }
 
-TEST(ClosedLoop, AFailingFirstSolveHovers) {
+TEST(ClosedLoop, AFailingFirstSolveHoldsTheStartPosition) {
   const Course c = bundledCourse("default");
   FailingSolver solver({0});
   const FlightResult r =
       flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
   EXPECT_TRUE(r.steps[0].fallback);
-  EXPECT_EQ(r.steps[0].u, Input::Constant(hoverThrust(c.vehicle.params)));
+  EXPECT_EQ(r.steps[0].input_source, "hold");
+  const HoverLqr lqr(r.steps[0].th_est, c.timing.sample_time, c.vehicle.limits);
+  EXPECT_EQ(r.steps[0].u, lqr.hold(r.steps[0].x_est, r.steps[0].x_est.head<3>()));
   EXPECT_EQ(r.fallbacks, 1);
+}
+
+// The case: a solver that never finds a plan, in a forest of full-height pillars, on a
+// vehicle 20 % lighter than the controller believes. The LQR hold keeps it in the box and out
+// of every pillar for the whole flight: a safe failure.
+TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
+  Course c = bundledCourse("default");
+  c.obstacles.clear();
+  const Eigen::Vector3d lo = c.box.center() - 0.5 * c.box.size();
+  for (int i = 0; i < 8; ++i)
+    for (int k = 0; k < 5; ++k) {
+      EllipticCylinder e;
+      e.center = Eigen::Vector2d(lo.x() + 1.2 + 1.1 * i, lo.y() + 1.0 + 1.0 * k);
+      e.semi_axes = Eigen::Vector2d(0.15, 0.15);
+      e.top_z = lo.z() - 1.0;  // above the ceiling (NED): full height
+      if ((Eigen::Vector2d(c.start.position.x(), c.start.position.y()) - e.center).norm() > 0.6)
+        c.obstacles.push_back(e);
+    }
+  ASSERT_GE(c.obstacles.size(), 38u);
+  std::vector<int> all;
+  for (int j = 0; j < c.timing.totalSteps(); ++j) all.push_back(j);
+  FailingSolver never(all);
+  Params light = c.vehicle.params;
+  light[kMass] *= 0.8;
+  const FlightResult r = flyClosedLoop(c, light, astarGuess(c), ClosedLoopOptions{}, never);
+  EXPECT_FALSE(r.verdict.success);
+  EXPECT_TRUE(r.verdict.clearance.collisionFree())
+      << "min clearance " << r.verdict.clearance.min_clearance;
+  EXPECT_EQ(r.fallbacks, c.timing.totalSteps());
+  const Eigen::Vector3d end = r.plant.x.back().head<3>();
+  EXPECT_LT((end - c.start.position).norm(), 0.1) << "it held the start position";
 }
 
 TEST(ClosedLoop, ACappedIterateWithLargeViolationFallsBack) {

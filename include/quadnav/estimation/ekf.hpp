@@ -38,6 +38,14 @@ struct EkfOptions {
   /// Parameter estimates are kept within [min_ratio, max_ratio] × nominal (physically valid).
   double min_ratio = 0.3;
   double max_ratio = 3.0;
+  /// χ² gate on the normalised innovation squared (12 degrees of freedom; its 1 − 10⁻⁹ quantile
+  /// is 58). Set far above it because under unmodelled wind or faults the filter is not
+  /// consistent (median NIS 18–45 with 3 m/s of wind), while the outliers of --outliers give
+  /// NIS of 10⁴ and more; 0 disables the gate.
+  double gate = 1000.0;
+  /// Rejections in a row after which the filter takes every measurement again, until one
+  /// passes the gate (a persistent mismatch is the filter's error, not a run of outliers).
+  int gate_patience = 3;
 };
 
 /// EKF with discrete prediction through the RK4 step (its 21×21 Jacobian by forward-mode AD),
@@ -50,8 +58,10 @@ class Ekf {
   /// x⁻ = RK4(x, u, θ), θ⁻ = θ; P⁻ = F P Fᵀ + Q.
   void predict(const Input& u);
   /// Measurement update with the full-state measurement y; returns false, changing nothing,
-  /// when y has a non-finite entry (the measurement is rejected).
+  /// when y has a non-finite entry or fails the χ² gate (the measurement is rejected).
   bool update(const State& y);
+  /// The normalised innovation squared of the last update (NaN if y was not finite).
+  double lastNis() const { return nis_; }
 
   State state() const { return s_.head<kNx>(); }
   Params params() const { return s_.tail<kNtheta>(); }
@@ -71,6 +81,9 @@ class Ekf {
   AugMatrix Q_;
   Eigen::Matrix<double, kNx, kNx> R_;
   int rejected_ = 0;
+  int gated_in_a_row_ = 0;
+  bool resync_ = false;  // taking every measurement after gate_patience rejections
+  double nis_ = 0.0;
 };
 
 }  // namespace quadnav

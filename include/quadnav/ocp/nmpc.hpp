@@ -49,6 +49,8 @@ class Nmpc {
   NmpcStep solve(int j, const State& x, const Params& theta, const Trajectory* guess = nullptr);
   /// Forgets the previous solution (the next solve is cold).
   void reset() { has_previous_ = false; }
+  /// Whether the next solve is warm started (it then needs no guess).
+  bool warm() const { return has_previous_; }
   const MultipleShootingProblem& problem() const { return problem_; }
 
  private:

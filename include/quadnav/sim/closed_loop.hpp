@@ -21,6 +21,21 @@ enum class DelayMode {
               ///< quantised to the plant's sub-step): not deterministic
 };
 
+/// Faults injected into the loop, each drawn from the flight seed's own streams
+/// (docs/closed_loop.md).
+struct FaultOptions {
+  int rotor = -1;             ///< rotor 0..3 that loses thrust (−1: none)
+  double rotor_factor = 1.0;  ///< it delivers this fraction of its command ...
+  double rotor_time = 0.0;    ///< ... from this time on [s]; the EKF is not told
+  double wind_speed = 0.0;    ///< mean horizontal wind [m/s], random direction, with gusts
+  double outlier_prob = 0.0;  ///< a measurement is replaced by a gross outlier
+  double dropout_prob = 0.0;  ///< a measurement is lost (the EKF predicts through it)
+};
+
+/// Parses "I:F@T" (rotor I of 1..4 at F × its command from time T, e.g. "2:0.8@3.0") into
+/// `faults`; throws std::invalid_argument naming the text.
+void setRotorFault(FaultOptions& faults, const std::string& text);
+
 struct ClosedLoopOptions {
   NmpcOptions nmpc;
   EkfOptions ekf;
@@ -28,9 +43,21 @@ struct ClosedLoopOptions {
   double input_noise = 0.0;  ///< std of an additive disturbance on each rotor thrust [N]
   int plant_substeps = 10;
   std::uint64_t seed = 1;  ///< sensor and input-disturbance noise
-  /// A capped solve's last iterate is applied when its constraint violation is at most this;
-  /// otherwise the step falls back (shifted previous plan, or hover).
+  /// A plan is applied only when it is finite, converged (or capped) and its constraint
+  /// violation is at most this: the same check for converged plans and capped iterates.
+  /// Otherwise the step falls back to the feedback law below.
   double capped_violation_max = 1e-2;
+  /// Fallback: for this many steps after the last applied plan was made, LQR about hover
+  /// (with θ̂) tracks its states; after that, or without a plan, the same law brakes to and
+  /// holds the last tracked point (or the position where the fallback began).
+  int fallback_track_steps = 10;
+  /// After this many failed steps in a row the solver is re-seeded: its warm start is dropped
+  /// and the next solve starts cold from reseed_guess (0: never).
+  int reseed_after = 3;
+  /// The fresh guess of a re-seed for control step j from state x (empty: the first guess,
+  /// shifted to step j).
+  std::function<Trajectory(int j, const State& x)> reseed_guess;
+  FaultOptions faults;
   bool use_estimator = true;  ///< false: the NMPC gets the measurement and nominal θ
   DelayMode delay = DelayMode::kNone;
   int delay_steps = 1;  ///< d of DelayMode::kSteps (≥ 1)
@@ -63,6 +90,14 @@ struct StepLog {
   /// and the rest (the feedback phase: for the other solvers the whole solve).
   double prepare_s = 0.0, feedback_s = 0.0;
   int qp_iterations = 0;  ///< SQP and RTI: QP interior-point iterations of the step
+  /// The estimator's health: the normalised innovation squared of the update (NaN when there
+  /// was none), the measurement lost (dropout), the sensor's outlier (ground truth).
+  double nis = 0.0;
+  bool dropped = false;
+  bool outlier = false;
+  /// What produced the input: "plan", "track" (LQR on the last plan) or "hold" (LQR hold).
+  std::string input_source = "plan";
+  bool reseeded = false;  ///< the solver was re-seeded before this step's solve
 };
 
 struct FlightResult {
@@ -74,8 +109,11 @@ struct FlightResult {
   int fallbacks = 0;
   int capped_applied = 0;  ///< capped solves whose last iterate was applied
   int max_consecutive_fallbacks = 0;
-  int deadline_misses = 0;       ///< control steps whose compute exceeded T_s
-  double compute_total_s = 0.0;  ///< all control computation (the planner is added by the caller)
+  int deadline_misses = 0;  ///< control steps whose compute exceeded T_s
+  int reseeds = 0;
+  int measurements_rejected = 0;   ///< by the EKF's χ² gate or as non-finite
+  int outliers = 0, dropouts = 0;  ///< injected by the fault options
+  double compute_total_s = 0.0;    ///< all control computation (the planner is added by the caller)
 };
 
 /// Flies the course: the plant starts at the course's start state with `true_params`, the

@@ -45,8 +45,11 @@ class Plant {
   double time() const { return t_; }
   const Params& params() const { return theta_; }
   const PlantRecord& record() const { return rec_; }
+  /// The air's velocity (NED, m/s) from now on: drag acts on the velocity relative to it.
+  void setWind(const Eigen::Vector3d& w) { wind_ = w; }
 
  private:
+  State windStep(const Input& u, double h) const;
   State x_;
   Params theta_;
   double dt_;
@@ -54,6 +57,7 @@ class Plant {
   double t_ = 0.0;
   int steps_ = 0;
   PlantRecord rec_;
+  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
 };
 
 /// Full-state measurement with additive Gaussian noise (deterministic for a seed).

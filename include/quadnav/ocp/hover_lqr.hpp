@@ -1,0 +1,33 @@
+#pragma once
+// A stabilising state feedback about hover (discrete LQR on the RK4 model linearised at hover,
+// with the estimated parameters): the closed loop's fallback when no plan is usable.
+#include <Eigen/Core>
+
+#include "quadnav/course/course.hpp"
+#include "quadnav/model/parameters.hpp"
+
+namespace quadnav {
+
+using FeedbackGain = Eigen::Matrix<double, kNu, kNx>;
+
+/// u = u_ref + K (x − x_ref), clamped to the thrust limits; K from the discrete algebraic Riccati
+/// equation of the model linearised at hover (zero attitude and velocity) with θ.
+class HoverLqr {
+ public:
+  HoverLqr(const Params& theta, double dt, const VehicleLimits& limits);
+  /// Brakes to and holds position `p` (yaw 0, at rest).
+  Input hold(const State& x, const Eigen::Vector3d& p) const;
+  /// Tracks a reference state and input (a plan's node) with the same gain.
+  Input track(const State& x, const State& x_ref, const Input& u_ref) const;
+  const FeedbackGain& gain() const { return K_; }
+  /// Spectral radius of A + B K (< 1: the linearised closed loop is stable).
+  double closedLoopRadius() const { return radius_; }
+
+ private:
+  FeedbackGain K_;
+  double u_hover_;
+  double radius_ = 0.0;
+  VehicleLimits limits_;
+};
+
+}  // namespace quadnav

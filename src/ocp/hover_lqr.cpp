@@ -1,0 +1,65 @@
+#include "quadnav/ocp/hover_lqr.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "quadnav/model/discrete_model.hpp"
+
+namespace quadnav {
+
+namespace {
+using MatX = Eigen::Matrix<double, kNx, kNx>;
+using MatU = Eigen::Matrix<double, kNu, kNu>;
+using MatXU = Eigen::Matrix<double, kNx, kNu>;
+
+// Weights: position errors dominate, attitude and velocity damp, rates and thrust changes are
+// cheap enough that the gain reacts within a second (units: m, rad, m/s, rad/s, N).
+MatX stateWeight() {
+  Eigen::Matrix<double, kNx, 1> q;
+  q << 200, 200, 400, 4, 4, 1, 20, 20, 20, 0.1, 0.1, 0.1;
+  return q.asDiagonal();
+}
+constexpr double kInputWeight = 20.0;
+}  // namespace
+
+HoverLqr::HoverLqr(const Params& theta, double dt, const VehicleLimits& limits)
+    : u_hover_(hoverThrust(theta)), limits_(limits) {
+  StateJacobian J;
+  discreteStepJacobian(State::Zero(), Input::Constant(u_hover_), theta, dt, J);
+  const MatX A = J.leftCols<kNx>();
+  const MatXU B = J.rightCols<kNu>();
+  const MatX Q = stateWeight();
+  const MatU R = kInputWeight * MatU::Identity();
+  // Value iteration on the discrete Riccati equation until P stops changing.
+  MatX P = Q;
+  for (int it = 0; it < 5000; ++it) {
+    const MatU S = R + B.transpose() * P * B;
+    const FeedbackGain K = -S.llt().solve(B.transpose() * P * A);
+    const MatX Pn = Q + A.transpose() * P * (A + B * K);
+    const double change = (Pn - P).cwiseAbs().maxCoeff();
+    P = 0.5 * (Pn + Pn.transpose());
+    K_ = K;
+    if (change <= 1e-10 * P.cwiseAbs().maxCoeff()) break;
+  }
+  radius_ = (A + B * K_).eigenvalues().cwiseAbs().maxCoeff();
+  if (!K_.allFinite() || !(radius_ < 1.0))
+    throw std::runtime_error("HoverLqr: no stabilising gain for these parameters");
+}
+
+Input HoverLqr::track(const State& x, const State& x_ref, const Input& u_ref) const {
+  State e = x - x_ref;
+  e[kYaw] = std::remainder(e[kYaw], 2.0 * std::numbers::pi);
+  const Input u = u_ref + K_ * e;
+  return u.cwiseMax(limits_.thrust_min).cwiseMin(limits_.thrust_max);
+}
+
+Input HoverLqr::hold(const State& x, const Eigen::Vector3d& p) const {
+  State ref = State::Zero();
+  ref.segment<3>(kPx) = p;
+  return track(x, ref, Input::Constant(u_hover_));
+}
+
+}  // namespace quadnav

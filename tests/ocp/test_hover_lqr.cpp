@@ -1,0 +1,53 @@
+#include <gtest/gtest.h>
+
+#include "quadnav/model/discrete_model.hpp"
+#include "quadnav/ocp/hover_lqr.hpp"
+
+namespace quadnav {
+namespace {
+
+VehicleLimits limits() { return VehicleSpec{}.limits; }
+
+TEST(HoverLqr, TheLinearisedClosedLoopIsStable) {
+  const HoverLqr lqr(nominalParams(), 0.1, limits());
+  EXPECT_LT(lqr.closedLoopRadius(), 1.0);
+  EXPECT_TRUE(lqr.gain().allFinite());
+}
+
+TEST(HoverLqr, AtItsReferenceItCommandsTheReferenceInput) {
+  const HoverLqr lqr(nominalParams(), 0.1, limits());
+  State x = State::Zero();
+  x.head<3>() << 1.0, 2.0, -1.5;
+  EXPECT_EQ(lqr.hold(x, x.head<3>()), Input::Constant(hoverThrust(nominalParams())));
+  const Input u = Input(0.40, 0.45, 0.50, 0.55);
+  EXPECT_EQ(lqr.track(x, x, u), u);
+}
+
+// Braking from 1 m/s toward a point 0.5 m away, on a plant 20 % lighter than the gain was made
+// for (the EKF's θ̂ would know better; this is the worst case): it stops and settles near the
+// point — no integral action, so a small steady offset remains — within the thrust limits.
+TEST(HoverLqr, BrakesToAndHoldsThePointOnAPerturbedVehicle) {
+  const Params nominal = nominalParams();
+  const HoverLqr lqr(nominal, 0.1, limits());
+  Params truth = nominal;
+  truth[kMass] *= 0.8;
+  State x = State::Zero();
+  x[kVx] = 1.0;
+  x[kPz] = -2.0;
+  const Eigen::Vector3d p(0.5, 0.0, -2.0);
+  double worst = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    const Input u = lqr.hold(x, p);
+    EXPECT_TRUE((u.array() >= limits().thrust_min).all() &&
+                (u.array() <= limits().thrust_max).all());
+    for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, truth, 0.01);
+    worst = std::max(worst, (x.head<3>() - p).norm());
+    ASSERT_TRUE(x.allFinite());
+  }
+  EXPECT_LT((x.head<3>() - p).norm(), 0.1);
+  EXPECT_LT(x.segment<3>(kVx).norm(), 0.02);
+  EXPECT_LT(worst, 0.6);
+}
+
+}  // namespace
+}  // namespace quadnav
