@@ -6,8 +6,10 @@ set -euo pipefail
 src=$(cd "$(dirname "$0")/.." && pwd)
 build=$(realpath "${1:-$src/build}")
 agg=(--benchmark_repetitions=3 --benchmark_report_aggregates_only=true)
-echo "== Closed loop, both solvers side by side (bench/bench_closed_loop.sh, seeds 1-5)"
-"$src/bench/bench_closed_loop.sh" "$build/quadnav" 1 2 3 4 5
+echo "== Closed loop, the four solvers side by side (bench/bench_closed_loop.sh, seeds 1-5)"
+SOLVERS="riccati ipopt sqp rti" "$src/bench/bench_closed_loop.sh" "$build/quadnav" 1 2 3 4 5
+echo "== Open loop, every solver at default and tight tolerances"
+"$src/bench/bench_open_loop.sh" "$build/quadnav"
 echo "== Time per iteration and cold solves, both solvers"
 taskset -c 1 "$build/bench/bench_ocp" --benchmark_filter='SolverIteration|ColdSolve' "${agg[@]}"
 echo "== RK4 derivatives"

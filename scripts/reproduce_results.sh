@@ -27,15 +27,26 @@ print(f"| {c} | {w} | {s['success']} | {s['effort']:.4g} | {sum(tot)/len(tot):.4
 PY
   done
 done
-echo "== 4. Table III: compute per course (closed loop, default course, seeds 1-5) and exact vs limited-memory Hessian (open loop)"
-bench/bench_closed_loop.sh "$Q" 1 2 3 4 5
+echo "== 4. Table III: the four solvers in closed loop and open loop, exact vs limited-memory Hessian"
+SOLVERS="riccati ipopt sqp rti" bench/bench_closed_loop.sh "$Q" 1 2 3 4 5
+bench/bench_open_loop.sh "$Q"
 for h in exact limited-memory; do
   printf "%s: " "$h"; "$Q" solve courses/default.json --solver ipopt --ipopt hessian_approximation=$h | head -1
 done
 echo "== 5. The solvers side by side: 200 random courses, 1-10 obstacles, 20 % perturbation (seed 1)"
-for cfg in "ipopt none 1-10" "riccati none 1-10" "riccati 1 1-10" "riccati none 15-25"; do
+for cfg in "ipopt none 1-10" "riccati none 1-10" "riccati 1 1-10" "riccati none 15-25" \
+  "sqp none 1-10" "rti none 1-10" "rti 1 1-10"; do
   set -- $cfg
   echo "-- --solver $1 --delay $2 --obstacles $3"
   "$Q" verify --runs 200 --obstacles "$3" --perturb 0.2 --seed 1 --solver "$1" --delay "$2" \
     --out "$D/solvers-$1-$2-$3.jsonl" 2>/dev/null || true
+done
+echo "== 6. Faults: 200 random courses per fault and strength (seed 1)"
+for cfg in "0.1 --rotor-fault 2:0.8@3.0" "0.1 --rotor-fault 2:0.6@3.0" "0.2 --wind 3" "0.2 --wind 6" \
+  "0.2 --outliers 0.05" "0.2 --outliers 0.10" "0.2 --dropout 0.3" "0.2 --dropout 0.6" "0.3" "0.6"; do
+  set -- $cfg
+  p=$1; shift
+  echo "-- --perturb $p $*"
+  "$Q" verify --runs 200 --obstacles 1-10 --perturb "$p" --seed 1 "$@" \
+    --out "$D/faults-$p-${1:-none}-${2:-}.jsonl" 2>/dev/null || true
 done

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "option_text.hpp"
 #include "quadnav/common/log.hpp"
 #include "riccati_iterate.hpp"
 
@@ -46,42 +47,25 @@ bool acceptableToFilter(const std::vector<FilterEntry>& f, double theta, double 
 }  // namespace
 
 void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw std::invalid_argument("--riccati " + text + ": expected key=value");
-  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
-  auto number = [&](double& target, bool positive) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != value.size() || !std::isfinite(v) || (positive ? v <= 0.0 : v < 0.0))
-      throw std::invalid_argument("--riccati " + key + "=" + value + ": must be a number " +
-                                  (positive ? "> 0" : ">= 0"));
-    target = v;
-  };
-  if (key == "tol") return number(o.tol, true);
-  if (key == "constr_viol_tol") return number(o.constr_viol_tol, true);
-  if (key == "dual_inf_tol") return number(o.dual_inf_tol, true);
-  if (key == "compl_inf_tol") return number(o.compl_inf_tol, true);
-  if (key == "acceptable_tol") return number(o.acceptable_tol, true);
-  if (key == "mu_init") return number(o.mu_init, true);
-  if (key == "warm_mu_init") return number(o.warm_mu_init, true);
-  if (key == "bound_push") return number(o.bound_push, true);
-  if (key == "warm_bound_push") return number(o.warm_bound_push, true);
+  namespace ot = option_text;
+  const std::string flag = "--riccati";
+  const ot::KeyValue kv = ot::split(flag, text);
+  const std::string& key = kv.key;
+  auto number = [&](double& target) { target = ot::number(flag, kv, true); };
+  if (key == "tol") return number(o.tol);
+  if (key == "constr_viol_tol") return number(o.constr_viol_tol);
+  if (key == "dual_inf_tol") return number(o.dual_inf_tol);
+  if (key == "compl_inf_tol") return number(o.compl_inf_tol);
+  if (key == "acceptable_tol") return number(o.acceptable_tol);
+  if (key == "mu_init") return number(o.mu_init);
+  if (key == "warm_mu_init") return number(o.warm_mu_init);
+  if (key == "bound_push") return number(o.bound_push);
+  if (key == "warm_bound_push") return number(o.warm_bound_push);
   if (key == "acceptable_iter") {
-    double v = 0.0;
-    number(v, false);
-    if (v != std::floor(v) || v > 1e6)
-      throw std::invalid_argument("--riccati acceptable_iter=" + value +
-                                  ": must be an integer >= 0");
-    o.acceptable_iter = static_cast<int>(v);
+    o.acceptable_iter = ot::wholeNumber(flag, kv, 0);
     return;
   }
-  throw std::invalid_argument("--riccati " + text + ": unknown option '" + key +
+  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
                               "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
                               "bound_push, warm_bound_push)");

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "option_text.hpp"
 #include "quadnav/common/log.hpp"
 #include "riccati_iterate.hpp"
 
@@ -60,44 +61,30 @@ SolveResult result(const MultipleShootingProblem& problem, const riccati::Iterat
 }  // namespace
 
 void setSqpOption(SqpOptions& o, const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw std::invalid_argument("--sqp " + text + ": expected key=value");
-  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
+  namespace ot = option_text;
+  const std::string flag = "--sqp";
+  const ot::KeyValue kv = ot::split(flag, text);
+  const std::string& key = kv.key;
   if (key == "rti_feedback") {
-    if (value != "sensitivity" && value != "qp")
-      throw std::invalid_argument("--sqp rti_feedback=" + value + ": must be sensitivity or qp");
-    o.rti_feedback = value == "qp" ? RtiFeedback::kQp : RtiFeedback::kSensitivity;
+    if (kv.value != "sensitivity" && kv.value != "qp")
+      throw std::invalid_argument(flag + " rti_feedback=" + kv.value +
+                                  ": must be sensitivity or qp");
+    o.rti_feedback = kv.value == "qp" ? RtiFeedback::kQp : RtiFeedback::kSensitivity;
     return;
   }
-  if (used != value.size() || !std::isfinite(v) || v <= 0.0)
-    throw std::invalid_argument("--sqp " + key + "=" + value + ": must be a number > 0");
-  if (key == "tol")
-    o.tol = v;
-  else if (key == "constr_viol_tol")
-    o.constr_viol_tol = v;
-  else if (key == "dual_inf_tol")
-    o.dual_inf_tol = v;
-  else if (key == "compl_inf_tol")
-    o.compl_inf_tol = v;
-  else if (key == "qp_tol")
-    o.qp_tol = v;
-  else if (key == "qp_max_iter") {
-    if (v != std::floor(v) || v > 1e6)
-      throw std::invalid_argument("--sqp qp_max_iter=" + value + ": must be a whole number > 0");
-    o.qp_max_iterations = static_cast<int>(v);
-  } else {
-    throw std::invalid_argument("--sqp " + text + ": unknown option '" + key +
-                                "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                                "qp_max_iter, rti_feedback)");
+  auto number = [&](double& target) { target = ot::number(flag, kv, true); };
+  if (key == "tol") return number(o.tol);
+  if (key == "constr_viol_tol") return number(o.constr_viol_tol);
+  if (key == "dual_inf_tol") return number(o.dual_inf_tol);
+  if (key == "compl_inf_tol") return number(o.compl_inf_tol);
+  if (key == "qp_tol") return number(o.qp_tol);
+  if (key == "qp_max_iter") {
+    o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
+    return;
   }
+  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
+                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
+                              "qp_max_iter, rti_feedback)");
 }
 
 struct SqpSolver::Workspace {

@@ -150,7 +150,7 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_NE(message("tol=-1").find("tol=-1: must be a number > 0"), std::string::npos);
   EXPECT_NE(message("tol=abc").find("must be a number"), std::string::npos);
   EXPECT_NE(message("tol").find("expected key=value"), std::string::npos);
-  EXPECT_NE(message("acceptable_iter=1.5").find("integer"), std::string::npos);
+  EXPECT_NE(message("acceptable_iter=1.5").find("whole number"), std::string::npos);
 }
 
 }  // namespace
