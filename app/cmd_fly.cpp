@@ -185,8 +185,6 @@ int runFly(FlyArgs a) {
   if (a.out.empty()) a.out = "quadnav-out/" + c.name;
   ClosedLoopOptions opt = flightOptions(a);
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
-  prepareOutputDirectory(a.out, {"plant.csv", "steps.csv", "summary.json", "path.csv", "plan0.csv",
-                                 "course.json", "report.html", "overview.svg"});
   // Looked up before flying, so a missing installation is said at once; the flight still runs.
   std::optional<ReportAssets> assets;
   if (!a.no_report) try {
@@ -206,6 +204,10 @@ int runFly(FlyArgs a) {
   }
   const double plan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // After planning (a grid over --max-grid-cells is bad input, which writes nothing), before
+  // the flight.
+  prepareOutputDirectory(a.out, {"plant.csv", "steps.csv", "summary.json", "path.csv", "plan0.csv",
+                                 "course.json", "report.html", "overview.svg"});
   std::printf("course   %s: %d control steps of %.3g s, perturbation %s, seed %llu, noise %s\n",
               c.name.c_str(), c.timing.totalSteps(), c.timing.sample_time,
               a.perturb >= 0

@@ -31,14 +31,15 @@ int runSolve(const SolveArgs& a) {
   const Course c = loadLimitedCourse(a.course);
   const NmpcOptions nopt = nmpcOptions(a.control);
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
-  if (!a.out.empty()) prepareOutputDirectory(a.out, {"solution.csv", "summary.json"});
   PlanResult plan;
   Trajectory guess;
   std::string why;
+  // Planned first: a grid over --max-grid-cells is bad input, and bad input writes nothing.
   if (!firstGuess(c, a.control, plan, guess, why)) {
     std::cerr << a.course << ": " << why << "\n";
     return kExitMissionFailed;
   }
+  if (!a.out.empty()) prepareOutputDirectory(a.out, {"solution.csv", "summary.json"});
   const int N = c.timing.totalSteps();
   const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, *solver, nopt.cold_max_iterations);
   const SolveResult& r = ol.result;
