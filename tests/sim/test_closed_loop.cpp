@@ -318,7 +318,7 @@ TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
       if ((Eigen::Vector2d(c.start.position.x(), c.start.position.y()) - e.center).norm() > 0.6)
         c.obstacles.push_back(e);
     }
-  ASSERT_GE(c.obstacles.size(), 38u);
+  ASSERT_EQ(c.obstacles.size(), 40u);
   std::vector<int> all;
   for (int j = 0; j < c.timing.totalSteps(); ++j) all.push_back(j);
   FailingSolver never(all);
