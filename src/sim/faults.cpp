@@ -8,6 +8,8 @@ namespace quadnav {
 
 namespace {
 constexpr double kGustTau = 2.0;  // s
+// Gust standard deviation per axis as a fraction of the mean wind speed.
+const Eigen::Vector3d kGustSigma(0.2, 0.2, 0.1);
 }  // namespace
 
 void setRotorFault(FaultOptions& f, const std::string& text) {
@@ -44,8 +46,7 @@ FaultInjector::FaultInjector(const FaultOptions& faults, std::uint64_t seed, dou
   if (f_.wind_speed > 0.0) {
     const double heading = 2.0 * std::numbers::pi * unit_(wind_rng_);
     mean_ = f_.wind_speed * Eigen::Vector3d(std::cos(heading), std::sin(heading), 0.0);
-    const Eigen::Vector3d sigma(0.2, 0.2, 0.1);
-    for (int i = 0; i < 3; ++i) gust_[i] = sigma[i] * f_.wind_speed * normal_(wind_rng_);
+    for (int i = 0; i < 3; ++i) gust_[i] = kGustSigma[i] * f_.wind_speed * normal_(wind_rng_);
   }
 }
 
@@ -65,10 +66,9 @@ bool FaultInjector::deliver(State& y, bool& outlier) {
 
 Eigen::Vector3d FaultInjector::wind() {
   if (f_.wind_speed <= 0.0) return Eigen::Vector3d::Zero();
-  const Eigen::Vector3d sigma(0.2, 0.2, 0.1);
   const double b = std::sqrt(1.0 - a_ * a_);
   for (int i = 0; i < 3; ++i)
-    gust_[i] = a_ * gust_[i] + b * sigma[i] * f_.wind_speed * normal_(wind_rng_);
+    gust_[i] = a_ * gust_[i] + b * kGustSigma[i] * f_.wind_speed * normal_(wind_rng_);
   return mean_ + gust_;
 }
 

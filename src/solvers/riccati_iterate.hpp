@@ -80,6 +80,10 @@ class Iterate {
   void accept(double alpha, double alpha_z, double mu, const std::vector<RiccatiStage>& kkt);
   /// The iterate in the flat layout of MultipleShootingProblem (IPOPT's multiplier signs).
   PrimalDual flat(const StageOcp& ocp) const;
+  /// A solve's result at the iterate: flat point, objective, violation on the flat problem;
+  /// a non-finite point is a failure whatever `status` says.
+  SolveResult result(const MultipleShootingProblem& problem, SolveStatus status, const char* word,
+                     int iterations) const;
   double objective(const StageOcp& ocp) const;
   /// max |Δw| / (1 + |w|): a step this small is taken without line search.
   double relativeStepSize(const std::vector<RiccatiStage>& kkt) const;

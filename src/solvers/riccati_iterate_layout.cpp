@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "riccati_iterate.hpp"
 
@@ -109,6 +110,21 @@ PrimalDual Iterate::flat(const StageOcp& ocp) const {
         out.lambda[flat_rows * (k - 1) + kNx + 1 + j] = s.y[off + j];
     }
   }
+  return out;
+}
+
+SolveResult Iterate::result(const MultipleShootingProblem& problem, SolveStatus status,
+                            const char* word, int iterations) const {
+  SolveResult out;
+  out.status = status;
+  out.solver_status = word;
+  out.iterations = iterations;
+  out.solution = flat(problem.stages());
+  out.objective = objective(problem.stages());
+  const bool finite = out.solution.z.allFinite();
+  if (!finite) out.status = SolveStatus::kFailure;
+  out.max_constraint_violation =
+      finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
   return out;
 }
 

@@ -105,14 +105,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
 
   SolveResult out;
   auto finish = [&](SolveStatus status, const char* word) {
-    out.status = status;
-    out.solver_status = word;
-    out.solution = it.flat(ocp);
-    out.objective = it.objective(ocp);
-    const bool finite = out.solution.z.allFinite();
-    if (!finite) out.status = SolveStatus::kFailure;
-    out.max_constraint_violation =
-        finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
+    out = it.result(problem, status, word, out.iterations);
     stats_.final_mu = mu;
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     if (log::enabled(log::Level::kDebug))

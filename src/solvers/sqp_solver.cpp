@@ -43,21 +43,6 @@ QpOptions qpOptions(const SqpOptions& o, bool warm) {
   return q;
 }
 
-// The result in the flat layout, with the violation measured on the flat problem.
-SolveResult result(const MultipleShootingProblem& problem, const riccati::Iterate& it,
-                   SolveStatus status, const char* word, int iterations) {
-  SolveResult out;
-  out.status = status;
-  out.solver_status = word;
-  out.iterations = iterations;
-  out.solution = it.flat(problem.stages());
-  out.objective = it.objective(problem.stages());
-  const bool finite = out.solution.z.allFinite();
-  if (!finite) out.status = SolveStatus::kFailure;
-  out.max_constraint_violation =
-      finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
-  return out;
-}
 }  // namespace
 
 void setSqpOption(SqpOptions& o, const std::string& text) {
@@ -110,7 +95,7 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   const bool exact = o.hessian == HessianApproximation::kExact;
   it.initialise(ocp, start, request.warm_start && start.hasDuals(), kPush, 0.0);
   auto finish = [&](SolveStatus status, const char* word, int iterations) {
-    SolveResult out = result(problem, it, status, word, iterations);
+    SolveResult out = it.result(problem, status, word, iterations);
     out.qp_iterations = stats_.qp_iterations;
     out.solve_time_s = since(t_start);
     return out;
@@ -312,7 +297,7 @@ SolveResult RtiSolver::feedback(const MultipleShootingProblem& problem) {
     }
   }
   stats_.feedback_s = since(t0);  // u_0 is known from here on
-  SolveResult out = result(problem, ws.it, status, word, 1);
+  SolveResult out = ws.it.result(problem, status, word, 1);
   out.qp_iterations = stats_.qp_iterations;
   out.solve_time_s = stats_.prepare_s + since(t0);
   out.prepare_time_s = out.solve_time_s - stats_.feedback_s;
