@@ -81,7 +81,7 @@ int runCheck(const std::string& path) {
   if (c.has_true_vehicle) {
     std::printf("true vehicle differs in:");
     bool any = false;
-    for (int i = 0; i < kNtheta; ++i)
+    for (int i = 0; i < kNphysical; ++i)
       if (c.true_vehicle.params[i] != v.params[i]) {
         std::printf(" %s %.6g (%+.1f%%)", std::string(kParamNames[i]).c_str(),
                     c.true_vehicle.params[i],

@@ -94,6 +94,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double p
                    {"guess", a.control.guess},
                    {"horizon", a.control.horizon},
                    {"estimator", !a.no_estimator},
+                   {"estimate", estimateText(a.control)},
                    {"faults", faultsJson(a.control)}};
   return setup;
 }
@@ -104,7 +105,7 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
   const nlohmann::json& cs = summary["compute"];
   const FlightVerdict& v = r.verdict;
   const Params th_hat = r.steps.empty() ? c.vehicle.params : r.steps.back().th_est;
-  const Params& truth = r.true_params;
+  const Params& truth = r.final_params;
 
   if (v.success)
     std::printf("result   SUCCESS: reached at t = %.2f s, held through %.2f s\n", *v.reached_at_s,
@@ -143,9 +144,16 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
         percentile(qp, 1.0));
   }
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
-  for (int i = 0; i < kNtheta; ++i)
+  for (int i = 0; i < kNphysical; ++i)
     std::printf("         %-12s %12.6g %12.6g %+7.2f%%\n", std::string(kParamNames[i]).c_str(),
                 truth[i], th_hat[i], 100.0 * (th_hat[i] / truth[i] - 1.0));
+  if (opt.ekf.estimate_rotors || opt.ekf.estimate_wind) {
+    std::printf("conditions (at the end)   true    estimated\n");
+    for (int i = kNphysical; i < kNtheta; ++i)
+      if ((i < kWindN && opt.ekf.estimate_rotors) || (i >= kWindN && opt.ekf.estimate_wind))
+        std::printf("         %-12s %12.4g %12.4g\n", std::string(kParamNames[i]).c_str(), truth[i],
+                    th_hat[i]);
+  }
   std::printf("identifiable combinations     true    estimated  (nominal error)\n");
   for (const auto& name : kIdentifiableNames) {
     const nlohmann::json& e = summary["identifiable"][std::string(name)];

@@ -68,6 +68,7 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
   if (a.control.wind > 0.0) replay << " --wind " << a.control.wind;
   if (a.control.outliers > 0.0) replay << " --outliers " << a.control.outliers;
   if (a.control.dropout > 0.0) replay << " --dropout " << a.control.dropout;
+  if (!a.control.estimate.empty()) replay << " --estimate " << estimateText(a.control);
   return replay.str();
 }
 
@@ -104,7 +105,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"noise", a.noise},
               {"solver", a.control.solver},
               {"delay", a.control.delay},
-              {"faults", faultsJson(a.control)}}}};
+              {"faults", faultsJson(a.control)},
+              {"estimate", estimateText(a.control)}}}};
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
   Trajectory guess;
@@ -124,8 +126,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
   const Params truth = flightParams(c, a.perturb, false, flight_seed);
   double sq = 0.0;  // RMS relative deviation of the 9 parameters from nominal
-  for (int i = 0; i < kNtheta; ++i) sq += std::pow(truth[i] / c.vehicle.params[i] - 1.0, 2);
-  line["perturbation_size"] = std::sqrt(sq / kNtheta);
+  for (int i = 0; i < kNphysical; ++i) sq += std::pow(truth[i] / c.vehicle.params[i] - 1.0, 2);
+  line["perturbation_size"] = std::sqrt(sq / kNphysical);
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
   std::vector<double> st, fb;
   for (const auto& s : r.steps) {
@@ -136,6 +138,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   line["feasible"] = true;
   line["success"] = r.verdict.success;
   line["safe"] = r.verdict.clearance.collisionFree();
+  line["violation_input"] = r.violation_input.empty() ? json(nullptr) : json(r.violation_input);
   line["failures"] = r.verdict.failures;
   line["reached_at_s"] = r.verdict.reached_at_s ? json(*r.verdict.reached_at_s) : json(nullptr);
   line["min_clearance_m"] = r.verdict.clearance.min_clearance;

@@ -91,6 +91,13 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                     "Probability that a measurement is lost (the EKF predicts through it)")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
+    cmd->add_option("--estimate", a.estimate,
+                    "Operating conditions the EKF estimates beside the 9 physical parameters "
+                    "(comma-separated): rotors (each rotor's effectiveness: absorbs a weakened "
+                    "rotor), wind (the air's velocity: absorbs a steady wind); the NMPC plans with "
+                    "the estimates")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"rotors", "wind"}));
     cmd->add_flag("--no-warm-start", a.no_warm_start,
                   "Start every solve from the shifted primal only");
   }
@@ -201,6 +208,16 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   o.faults.wind_speed = a.wind;
   o.faults.outlier_prob = a.outliers;
   o.faults.dropout_prob = a.dropout;
+  for (const std::string& e : a.estimate) {
+    if (e == "rotors") o.ekf.estimate_rotors = true;
+    if (e == "wind") o.ekf.estimate_wind = true;
+  }
+}
+
+std::string estimateText(const ControlArgs& a) {
+  std::string s;
+  for (const std::string& e : a.estimate) s += (s.empty() ? "" : ",") + e;
+  return s.empty() ? "none" : s;
 }
 
 nlohmann::json faultsJson(const ControlArgs& a) {

@@ -35,11 +35,12 @@ struct ControlArgs {
   int horizon_length = NmpcOptions{}.receding_length;
   int min_horizon = NmpcOptions{}.min_horizon;
   bool no_warm_start = false;
-  std::string delay = "none";  ///< none, STEPS (≥ 1) or measured
-  std::string rotor_fault;     ///< I:F@T, empty: none
-  double wind = 0.0;           ///< mean wind speed [m/s]
-  double outliers = 0.0;       ///< probability of a gross outlier per measurement
-  double dropout = 0.0;        ///< probability of a lost measurement
+  std::string delay = "none";         ///< none, STEPS (≥ 1) or measured
+  std::string rotor_fault;            ///< I:F@T, empty: none
+  double wind = 0.0;                  ///< mean wind speed [m/s]
+  double outliers = 0.0;              ///< probability of a gross outlier per measurement
+  double dropout = 0.0;               ///< probability of a lost measurement
+  std::vector<std::string> estimate;  ///< operating conditions the EKF estimates: rotors, wind
   std::string log_level = "warning";
 };
 
@@ -62,6 +63,8 @@ NmpcOptions nmpcOptions(const ControlArgs& a);
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);
 /// The fault options as summary.json and verify's lines record them.
 nlohmann::json faultsJson(const ControlArgs& a);
+/// --estimate as given (the conditions the EKF estimates), e.g. "rotors,wind"; "none" if empty.
+std::string estimateText(const ControlArgs& a);
 
 /// Plans the course with A* (or nothing for --guess straight) and builds the first guess;
 /// returns false with `why` set when A* finds no path.

@@ -14,6 +14,7 @@ using nlohmann::json;
 
 void printSummary(const std::vector<json>& lines) {
   int feasible = 0, ok = 0, crashed = 0, safe_failures = 0;
+  int unsafe = 0, unsafe_fallback = 0;  // box exits or collisions; of them under the fallback
   std::map<std::string, int> reasons;
   std::vector<double> totals, p99s;
   int fallbacks = 0, misses = 0, steps = 0;
@@ -28,6 +29,11 @@ void printSummary(const std::vector<json>& lines) {
       ++ok;
     else if (l.value("safe", false))
       ++safe_failures;
+    if (l.contains("safe") && !l.value("safe", true)) {
+      ++unsafe;
+      const json& src = l.value("violation_input", json(nullptr));
+      if (src.is_string() && src != "plan") ++unsafe_fallback;
+    }
     for (const auto& f : l.value("failures", json::array()))
       ++reasons[failureReason(f.get<std::string>())];
     if (l.contains("compute")) {
@@ -49,6 +55,11 @@ void printSummary(const std::vector<json>& lines) {
         "safe     %d of the %d failed flights stayed inside the box and outside every "
         "obstacle\n",
         safe_failures, feasible - ok);
+  if (unsafe > 0)
+    std::printf(
+        "unsafe   %d flights left the box or hit an obstacle, %d of them while the fallback "
+        "flew\n",
+        unsafe, unsafe_fallback);
   if (!totals.empty())
     std::printf(
         "compute  per course min %.2f, median %.2f, p90 %.2f, max %.2f s; per-step p99 "
@@ -71,6 +82,9 @@ std::string resultLineProblem(const json& l) {
       !l["perturbation_size"].is_null())
     return "\"perturbation_size\" must be a number";
   if (l.contains("replay") && !l["replay"].is_string()) return "\"replay\" must be a string";
+  if (l.contains("violation_input") && !l["violation_input"].is_string() &&
+      !l["violation_input"].is_null())
+    return "\"violation_input\" must be a string or null";
   if (l.contains("batch") && !l["batch"].is_object()) return "\"batch\" must be an object";
   if (l.contains("failures")) {
     if (!l["failures"].is_array()) return "\"failures\" must be an array";

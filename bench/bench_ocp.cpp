@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/estimation/ekf.hpp"
 #include "quadnav/model/discrete_model.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
 #include "quadnav/ocp/open_loop.hpp"
@@ -84,6 +85,22 @@ void BM_Rk4Derivatives(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Rk4Derivatives)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+// One EKF cycle (update with a measurement, predict): arg 0 the default 21-state filter, 1 with
+// the rotors' effectiveness and the wind estimated too (--estimate rotors,wind).
+void BM_EkfCycle(benchmark::State& state) {
+  const Point p;
+  EkfOptions o;
+  o.estimate_rotors = o.estimate_wind = state.range(0) == 1;
+  o.gate = 0.0;  // the same measurement every cycle keeps the estimate near p.x
+  Ekf ekf(p.x, nominalParams(), o, 0.1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ekf.update(p.x));
+    ekf.predict(p.u);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_EkfCycle)->Arg(0)->Arg(1)->Apply(stats)->Unit(benchmark::kMicrosecond);
 
 // A problem on the default course with N intervals and K obstacles (copies of the course's,
 // shifted along x so that they all constrain), at the A* guess.

@@ -175,6 +175,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"guess", "astar"},
       {"horizon", "shrinking"},
       {"estimator", estimator},
+      {"estimate", "none"},
       {"faults",  // the module flies without injected faults
        {{"rotor_fault", nullptr}, {"wind_mps", 0.0}, {"outliers", 0.0}, {"dropout", 0.0}}}};
   FlightOutcome out;

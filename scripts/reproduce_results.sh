@@ -50,3 +50,13 @@ for cfg in "0.1 --rotor-fault 2:0.8@3.0" "0.1 --rotor-fault 2:0.6@3.0" "0.2 --wi
   "$Q" verify --runs 200 --obstacles 1-10 --perturb "$p" --seed 1 "$@" \
     --out "$D/faults-$p-${1:-none}-${2:-}.jsonl" 2>/dev/null || true
 done
+echo "-- the same faults with the operating conditions estimated (--estimate), and the nominal batch"
+for cfg in "0.1 rotors --rotor-fault 2:0.8@3.0" "0.1 rotors --rotor-fault 2:0.6@3.0" \
+  "0.2 wind --wind 3" "0.2 wind --wind 6" "0.2 rotors,wind"; do
+  set -- $cfg
+  p=$1; e=$2; shift 2
+  echo "-- --perturb $p --estimate $e $*"
+  "$Q" verify --runs 200 --obstacles 1-10 --perturb "$p" --seed 1 --estimate "$e" "$@" \
+    --out "$D/estimate-$p-$e-${1:-none}-${2:-}.jsonl" 2>/dev/null || true
+done
+"$Q" verify --merge "$D"/estimate-*.jsonl --report "$D/estimate.html" || true

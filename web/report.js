@@ -334,6 +334,21 @@
         arrayminus: d.by_obstacles.map((b) => 100 * (b.rate - b.interval[0])) } }],
     { xaxis: { title: { text: 'obstacles' }, dtick: 1 },
       yaxis: { title: { text: 'success [%] (95 % Wilson interval)' }, range: [0, 105] } });
+    if ((d.by_setting || []).length > 1) {
+      section('Success against the batch settings',
+        'One bar per batch merged into this report (verify --merge): its perturbation, faults ' +
+        'with their strength, and the conditions the EKF estimated.');
+      const bs = d.by_setting;
+      plot('rate_by_setting', 'time', 'Success rate by fault and strength', [{ type: 'bar',
+        x: bs.map((b) => b.setting), y: bs.map((b) => 100 * b.rate),
+        text: bs.map((b) => b.success + '/' + b.feasible), textposition: 'auto',
+        name: 'success rate',
+        error_y: { type: 'data', symmetric: false,
+          array: bs.map((b) => 100 * (b.interval[1] - b.rate)),
+          arrayminus: bs.map((b) => 100 * (b.rate - b.interval[0])) } }],
+      { xaxis: { automargin: true },
+        yaxis: { title: { text: 'success [%] (95 % Wilson interval)' }, range: [0, 105] } });
+    }
   }
 
   window.quadnavReport = { kind: D.kind, plots: plots, ready: false, error: null };

@@ -50,7 +50,7 @@ void readVehicle(Reader& rd, const json& j, const std::string& path, VehicleSpec
 }
 
 void validateVehicle(Reader& rd, const VehicleSpec& v, const std::string& path) {
-  for (int i = 0; i < kNtheta; ++i) {
+  for (int i = 0; i < kNphysical; ++i) {
     const std::string key = (i >= kIxx && i <= kIzz) ? "inertia[" + std::to_string(i - kIxx) + "]"
                                                      : std::string(kParamNames[i]);
     if (i == kDrag)

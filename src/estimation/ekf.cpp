@@ -29,13 +29,24 @@ Ekf::Ekf(const State& x0, const Params& theta0, const EkfOptions& options, doubl
   P_.topLeftCorner<kNx, kNx>() = R_;
   Q_.topLeftCorner<kNx, kNx>() = q.cwiseProduct(q).asDiagonal();
   for (int i = 0; i < kNtheta; ++i) {
-    const bool fixed = i == kGravity && !opt_.estimate_gravity;
-    const double p0 = fixed ? 0.0 : opt_.param_initial * theta0[i];
-    const double w = fixed ? 0.0 : opt_.param_walk * theta0[i];
-    // A tiny floor keeps P positive definite when a parameter is held fixed.
-    P_(kNx + i, kNx + i) = std::max(p0 * p0, 1e-18 * theta0[i] * theta0[i]);
-    Q_(kNx + i, kNx + i) = w * w;
+    const Spread sp = spread(i);
+    P_(kNx + i, kNx + i) = sp.initial * sp.initial;
+    Q_(kNx + i, kNx + i) = sp.walk * sp.walk;
   }
+}
+
+Ekf::Spread Ekf::spread(int i) const {
+  const double nominal = nominal_[i];
+  // A condition not estimated has no variance: it stays exactly nominal.
+  if (i >= kRotor1 && i <= kRotor4)
+    return opt_.estimate_rotors ? Spread{opt_.rotor_initial, opt_.rotor_walk} : Spread{};
+  if (i >= kWindN) {
+    const double k = i == kWindD ? opt_.wind_vertical_factor : 1.0;
+    return opt_.estimate_wind ? Spread{k * opt_.wind_initial, k * opt_.wind_walk} : Spread{};
+  }
+  // A tiny floor keeps P positive definite when a physical parameter is held fixed.
+  if (i == kGravity && !opt_.estimate_gravity) return {1e-9 * nominal, 0.0};
+  return {opt_.param_initial * nominal, opt_.param_walk * nominal};
 }
 
 void Ekf::predict(const Input& u) {
@@ -58,7 +69,7 @@ bool Ekf::update(const State& y) {
     ++rejected_;
     return false;
   }
-  // H = [I 0]: S = P_xx + R, K = P H^T S^-1 (21×12).
+  // H = [I 0]: S = P_xx + R, K = P H^T S^-1 (28×12).
   const Eigen::Matrix<double, kNx, kNx> S = P_.topLeftCorner<kNx, kNx>() + R_;
   const Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> llt(S);
   if (llt.info() != Eigen::Success) {
@@ -94,9 +105,13 @@ bool Ekf::update(const State& y) {
 Params Ekf::paramStddev() const { return P_.diagonal().tail<kNtheta>().cwiseSqrt(); }
 
 void Ekf::clampParams() {
-  for (int i = 0; i < kNtheta; ++i)
+  for (int i = 0; i < kNphysical; ++i)
     s_[kNx + i] =
         std::clamp(s_[kNx + i], opt_.min_ratio * nominal_[i], opt_.max_ratio * nominal_[i]);
+  for (int i = kRotor1; i <= kRotor4; ++i)
+    s_[kNx + i] = std::clamp(s_[kNx + i], opt_.rotor_min, opt_.rotor_max);
+  for (int i = kWindN; i <= kWindD; ++i)
+    s_[kNx + i] = std::clamp(s_[kNx + i], -opt_.wind_max, opt_.wind_max);
 }
 
 }  // namespace quadnav

@@ -27,8 +27,7 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   }
   {  // Thrust acceleration: nonlinear in φ, θ, ψ and the total thrust F = η Σu.
     using S = SecondOrder<4>;
-    const double F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
-                     u[3] * th[kThrustGain];
+    const double F = totalThrust<double, double>(u, th);
     const Eigen::Matrix<S, 3, 1> a =
         thrustAcceleration<S, double>(S::variable(y[kRoll], 0), S::variable(y[kPitch], 1),
                                       S::variable(y[kYaw], 2), S::variable(F, 3), th);
@@ -36,12 +35,13 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
     const S::Mat h = l.hessian();
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) H(kPhi + i, kPhi + j) += h(i, j);
-    const double eta = th[kThrustGain];  // ∂F/∂u_i; ∂²l/∂F² = 0 (l is linear in F)
-    for (int i = 0; i < kNu; ++i)
+    for (int i = 0; i < kNu; ++i) {
+      const double eta = th[kThrustGain] * th[kRotor1 + i];  // ∂F/∂u_i; ∂²l/∂F² = 0
       for (int j = 0; j < 3; ++j) {
         H(kU1 + i, kPhi + j) += eta * h(3, j);
         H(kPhi + j, kU1 + i) += eta * h(3, j);
       }
+    }
   }
   {  // Angular acceleration: bilinear in the rates, linear in u.
     using S = SecondOrder<3>;

@@ -26,9 +26,9 @@ constexpr double kInputWeight = 20.0;
 }  // namespace
 
 HoverLqr::HoverLqr(const Params& theta, double dt, const VehicleLimits& limits)
-    : u_hover_(hoverThrust(theta)), limits_(limits) {
+    : u_hover_(hoverInput(theta)), limits_(limits) {
   StateJacobian J;
-  discreteStepJacobian(State::Zero(), Input::Constant(u_hover_), theta, dt, J);
+  discreteStepJacobian(State::Zero(), u_hover_, theta, dt, J);
   const MatX A = J.leftCols<kNx>();
   const MatXU B = J.rightCols<kNu>();
   const MatX Q = stateWeight();
@@ -59,7 +59,7 @@ Input HoverLqr::track(const State& x, const State& x_ref, const Input& u_ref) co
 Input HoverLqr::hold(const State& x, const Eigen::Vector3d& p) const {
   State ref = State::Zero();
   ref.segment<3>(kPx) = p;
-  return track(x, ref, Input::Constant(u_hover_));
+  return track(x, ref, u_hover_);
 }
 
 }  // namespace quadnav

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 
 namespace quadnav {
 
@@ -24,10 +25,34 @@ std::pair<double, double> wilsonInterval(int k, int n) {
   return {std::max(0.0, (c - w) / d), std::min(1.0, (c + w) / d)};
 }
 
+std::string settingLabel(const json& batch) {
+  std::string s;
+  auto add = [&s](const std::string& part) { s += (s.empty() ? "" : ", ") + part; };
+  auto number = [](const json& v) {
+    std::ostringstream o;
+    o << v.get<double>();
+    return o.str();
+  };
+  if (batch.contains("perturb") && batch["perturb"].is_number())
+    add("perturb " + number(batch["perturb"]));
+  const json f = batch.value("faults", json::object());
+  if (f.contains("rotor_fault") && f["rotor_fault"].is_string())
+    add("rotor " + f["rotor_fault"].get<std::string>());
+  for (const auto& [key, name] :
+       {std::pair{"wind_mps", "wind"}, {"outliers", "outliers"}, {"dropout", "dropout"}})
+    if (f.contains(key) && f[key].is_number() && f[key].get<double>() > 0.0)
+      add(std::string(name) + " " + number(f[key]));
+  if (batch.contains("estimate") && batch["estimate"].is_string() && batch["estimate"] != "none")
+    add("estimate " + batch["estimate"].get<std::string>());
+  return s.empty() ? "nominal" : s;
+}
+
 json batchReportData(const std::vector<json>& lines) {
   int feasible = 0, ok = 0, crashed = 0, infeasible = 0;
   std::map<std::string, std::vector<int>> reasons;
-  std::map<int, std::pair<int, int>> by_obstacles;  // count → (success, feasible)
+  std::map<int, std::pair<int, int>> by_obstacles;        // count → (success, feasible)
+  std::map<std::string, std::pair<int, int>> by_setting;  // label → (success, feasible)
+  std::vector<std::string> setting_order;                 // labels as first met
   json runs = json::array();
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const json& l = lines[i];
@@ -43,6 +68,12 @@ json batchReportData(const std::vector<json>& lines) {
         b.first += success ? 1 : 0;
         ++b.second;
       }
+      const std::string label =
+          l.contains("batch") && l["batch"].is_object() ? settingLabel(l["batch"]) : "nominal";
+      if (!by_setting.count(label)) setting_order.push_back(label);
+      auto& b = by_setting[label];
+      b.first += success ? 1 : 0;
+      ++b.second;
     }
     json failures = l.value("failures", json::array());
     std::set<std::string> seen;  // a run counts once per reason
@@ -81,6 +112,16 @@ json batchReportData(const std::vector<json>& lines) {
                   {"rate", static_cast<double>(b.first) / b.second},
                   {"interval", {blo, bhi}}});
   }
+  json setting_rates = json::array();
+  for (const std::string& label : setting_order) {
+    const auto [k, n] = by_setting[label];
+    const auto [slo, shi] = wilsonInterval(k, n);
+    setting_rates.push_back({{"setting", label},
+                             {"success", k},
+                             {"feasible", n},
+                             {"rate", static_cast<double>(k) / n},
+                             {"interval", {slo, shi}}});
+  }
   return {{"kind", "batch"},
           {"totals",
            {{"runs", lines.size()},
@@ -93,7 +134,8 @@ json batchReportData(const std::vector<json>& lines) {
           {"settings", settings},
           {"reasons", reason_json},
           {"runs", runs},
-          {"by_obstacles", by}};
+          {"by_obstacles", by},
+          {"by_setting", setting_rates}};
 }
 
 }  // namespace quadnav

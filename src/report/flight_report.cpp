@@ -169,10 +169,16 @@ json flightReportData(const FlightLogs& logs) {
   json params = json::array();
   for (int i = 0; i < kNtheta; ++i) {
     const std::string n(kParamNames[i]);
+    if (!logs.steps.has("th_" + n)) continue;  // a log from before the conditions existed
+    const std::vector<double> est = logs.steps.numbers("th_" + n);
+    // A condition (rotor effectiveness, wind) is shown only when it took part in the flight.
+    const bool constant =
+        std::all_of(est.begin(), est.end(), [&](double e) { return e == c.vehicle.params[i]; });
+    if (isCondition(i) && constant && truth[i] == c.vehicle.params[i]) continue;
     params.push_back({{"name", n},
                       {"true", truth[i]},
                       {"nominal", c.vehicle.params[i]},
-                      {"estimate", numbers(logs.steps.numbers("th_" + n))},
+                      {"estimate", numbers(est)},
                       {"sd", logs.steps.has("sd_" + n) ? numbers(logs.steps.numbers("sd_" + n))
                                                        : json(nullptr)}});
   }

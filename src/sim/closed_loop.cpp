@@ -192,7 +192,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       const bool track = have_plan && plan_age < opt.fallback_track_steps &&
                          plan_age < static_cast<int>(last_plan.u.size());
       if (!lqr) {
-        entry.u = Input::Constant(hoverThrust(th_hat));
+        entry.u = hoverInput(th_hat);
         entry.input_source = "hover";
       } else if (track && x_start.allFinite()) {
         entry.u = lqr->track(x_start, last_plan.x[plan_age], last_plan.u[plan_age]);
@@ -203,8 +203,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
           if (!have_plan) hold_point = (x_start.allFinite() ? x_start : x_hat).head<3>();
           holding = true;
         }
-        entry.u = x_start.allFinite() ? lqr->hold(x_start, hold_point)
-                                      : Input::Constant(hoverThrust(th_hat));
+        entry.u = x_start.allFinite() ? lqr->hold(x_start, hold_point) : hoverInput(th_hat);
         entry.input_source = "hold";
       }
       log::warning("step " + std::to_string(j) + ": solve " +
@@ -247,14 +246,21 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     out.compute_total_s += entry.step_time_s;
     out.steps.push_back(entry);
     plant.setWind(faults.wind());
-    plant.step(faults.rotors(held_input, entry.t), held, faults.rotors(u_plant, entry.t));
+    plant.setRotors(faults.rotors(entry.t));
+    plant.step(held_input, held, u_plant);
     if (opt.progress) opt.progress(j + 1, steps);
   }
   if (out.max_consecutive_fallbacks >= 5)
     log::warning("the solver failed " + std::to_string(out.max_consecutive_fallbacks) +
                  " steps in a row");
   out.plant = plant.record();
+  out.final_params = plant.params();
   out.verdict = judgeFlight(course, out.plant, applied, true_params);
+  if (const auto& f = out.verdict.clearance.first_violation) {
+    // The sample at t ends the period [k T_s, (k + 1) T_s) that contains it (t = 0 is step 0).
+    const int k = std::clamp(static_cast<int>(std::ceil(f->t / dt - 1e-9)) - 1, 0, steps - 1);
+    out.violation_input = out.steps[k].input_source;
+  }
   return out;
 }
 

@@ -72,10 +72,10 @@ Eigen::Vector3d FaultInjector::wind() {
   return mean_ + gust_;
 }
 
-Input FaultInjector::rotors(const Input& u, double t) const {
-  Input out = u;
-  if (f_.rotor >= 0 && t >= f_.rotor_time) out[f_.rotor] *= f_.rotor_factor;
-  return out;
+Eigen::Vector4d FaultInjector::rotors(double t) const {
+  Eigen::Vector4d e = Eigen::Vector4d::Ones();
+  if (f_.rotor >= 0 && t >= f_.rotor_time) e[f_.rotor] = f_.rotor_factor;
+  return e;
 }
 
 }  // namespace quadnav

@@ -10,7 +10,7 @@ namespace quadnav {
 Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool gravity) {
   Params th = nominal;
   std::uniform_real_distribution<double> U(1.0 - p, 1.0 + p);
-  for (int i = 0; i < kNtheta; ++i) {
+  for (int i = 0; i < kNphysical; ++i) {
     if (i == kGravity && !gravity) continue;
     th[i] = nominal[i] * U(rng);
   }
@@ -52,24 +52,13 @@ void Plant::step(const Input& held, int held_substeps, const Input& u) {
   for (int s = 0; s < substeps_; ++s) {
     const Input& us = s < held_substeps ? held : u;
     rec_.u.push_back(us);
-    x_ = wind_.isZero() ? discreteStep<double, double>(x_, us, theta_, h) : windStep(us, h);
+    x_ = discreteStep<double, double>(x_, us, theta_, h);
     // Times from integer counts, so they do not drift by accumulated rounding.
     t_ = (static_cast<double>(steps_) + static_cast<double>(s + 1) / substeps_) * dt_;
     rec_.t.push_back(t_);
     rec_.x.push_back(x_);
   }
   ++steps_;
-}
-
-// The drag of spec/model.md acts on the velocity relative to the air: −(d/m)(v − w) = the
-// model's −(d/m) v plus (d/m) w, a constant over the sub-step.
-State Plant::windStep(const Input& u, double h) const {
-  State push = State::Zero();
-  push.segment<3>(kVx) = wind_ * (theta_[kDrag] / theta_[kMass]);
-  auto f = [this, &push](const State& xs, const Input& us) {
-    return State(dynamics<double, double>(xs, us, theta_) + push);
-  };
-  return rk4Step(f, x_, u, h);
 }
 
 State Sensor::measure(const State& x) {

@@ -76,7 +76,12 @@ head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_
 # The other solvers: SQP to convergence, and RTI with its phases in steps.csv.
 expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "$tmp/sqp"
 expect 0 "phases   feedback median" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
-head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded$' || { echo "FAIL: steps.csv has no RTI phase columns"; fail=1; }
+head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded,th_rotor1,th_rotor2,th_rotor3,th_rotor4,th_wind_n,th_wind_e,th_wind_d,sd_rotor1,sd_rotor2,sd_rotor3,sd_rotor4,sd_wind_n,sd_wind_e,sd_wind_d$' || { echo "FAIL: steps.csv has no RTI phase and condition columns"; fail=1; }
+# The operating conditions estimated (model.md version 2): a weak rotor is flown and named.
+expect 2 "--estimate" -- "$Q" fly "$C/default.json" --estimate gusts --out "$tmp/bad_estimate"
+[ ! -e "$tmp/bad_estimate" ] || { echo "FAIL: a bad --estimate created its output directory"; fail=1; }
+expect 0 "rotor2                0.8" -- "$Q" fly "$C/default.json" --perturb 0.1 --seed 1 --rotor-fault 2:0.8@3.0 --estimate rotors --no-report --out "$tmp/rotor"
+grep -q '"estimate": "rotors"' "$tmp/rotor/summary.json" || { echo "FAIL: summary.json does not name --estimate"; fail=1; }
 grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys
@@ -85,7 +90,8 @@ assert s["success"] is True and s["failures"] == [] and isinstance(s["reached_at
 for k in ["min_clearance_m", "effort", "max_total_thrust"]: assert isinstance(s[k], float), k
 for k in ["total_s", "step_median_s", "step_p99_s", "step_max_s"]: assert isinstance(s["compute"][k], float), k
 assert isinstance(s["compute"]["fallbacks"], int) and s["seed"] == 3
-assert set(s["params_true"]) == set(s["params_estimated"]) and len(s["params_true"]) == 9
+assert set(s["params_true"]) == set(s["params_estimated"]) and len(s["params_true"]) == 16  # model.md v2
+assert s["violation_input"] is None and s["control"]["estimate"] == "none"
 PY
 # Same seed, same flight, bit for bit.
 "$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --no-report --out "$tmp/f2" >/dev/null 2>&1

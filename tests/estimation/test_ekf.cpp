@@ -43,11 +43,14 @@ struct HoverRun {
   }
 };
 
+// With every condition estimated too (the whole 28-dimensional state is uncertain).
 TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
   HoverRun run;
   State x = State::Zero();
   x[2] = -1.0;
-  Ekf ekf(x, run.nominal, EkfOptions{}, 0.1);
+  EkfOptions o;
+  o.estimate_rotors = o.estimate_wind = true;
+  Ekf ekf(x, run.nominal, o, 0.1);
   Sensor sensor(StateNoise{}, 3);
   for (int k = 0; k < 1000; ++k) {
     ASSERT_TRUE(run.step(k, ekf, sensor, x).second);
@@ -60,7 +63,7 @@ TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteOver1000Steps) {
     }
   }
   EXPECT_LT((ekf.state() - x).head<3>().norm(), 0.05);
-  for (int i = 0; i < kNtheta; ++i) EXPECT_GT(ekf.params()[i], 0.0);
+  for (int i = 0; i < kNphysical; ++i) EXPECT_GT(ekf.params()[i], 0.0);
 }
 
 TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
@@ -77,6 +80,8 @@ TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
   }
   xs.push_back(x);
   const Params est = ekf.params();
+  // Not asked to estimate the conditions, the filter leaves them exactly nominal.
+  EXPECT_EQ(est.tail<kNconditions>(), run.nominal.tail<kNconditions>());
   const double ratio_true = run.truth[kThrustGain] / run.truth[kMass];
   const double ratio_est = est[kThrustGain] / est[kMass];
   const double ratio_nom = run.nominal[kThrustGain] / run.nominal[kMass];
@@ -111,11 +116,12 @@ TEST(Perturbation, DrawsWithinTheRangeAndLeavesGravity) {
   const Params nom = nominalParams();
   for (int t = 0; t < 100; ++t) {
     const Params p = perturbParams(nom, 0.2, rng);
-    for (int i = 0; i < kNtheta - 1; ++i) {
+    for (int i = 0; i < kNphysical - 1; ++i) {
       EXPECT_GE(p[i], 0.8 * nom[i]);
       EXPECT_LE(p[i], 1.2 * nom[i]);
     }
     EXPECT_EQ(p[kGravity], nom[kGravity]);
+    EXPECT_EQ(p.tail<kNconditions>(), nom.tail<kNconditions>());  // rotors and air untouched
   }
   std::mt19937_64 a(4), b(4);
   EXPECT_EQ(perturbParams(nom, 0.2, a), perturbParams(nom, 0.2, b));

@@ -117,7 +117,8 @@ TEST(Dynamics, ParameterJacobianMatchesFiniteDifferences) {
   State x;
   Input u;
   randomPoint(rng, x, u);
-  const Params th = nominalParams();
+  Params th = nominalParams();
+  th.segment<7>(kRotor1) << 0.9, 1.0, 0.8, 1.1, 3.0, -2.0, 0.5;  // conditions away from nominal
   StateJacobian Jxu;
   ParamJacobian Jth;
   discreteStepFullJacobian(x, u, th, 0.1, Jxu, Jth);
@@ -174,7 +175,9 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
     x.segment<3>(3) *= 1.5;
     x.tail<3>() *= 3.0;
     Params th = nominalParams();
-    for (int i = 0; i < kNtheta - 1; ++i) th[i] *= 1.0 + 0.3 * U(rng);
+    for (int i = 0; i < kNphysical - 1; ++i) th[i] *= 1.0 + 0.3 * U(rng);
+    for (int i = kRotor1; i <= kRotor4; ++i) th[i] = 0.8 + 0.2 * U(rng);  // weakened rotors
+    for (int i = kWindN; i <= kWindD; ++i) th[i] = 5.0 * U(rng);          // and wind
     State lambda;
     for (int i = 0; i < kNx; ++i) lambda[i] = 10.0 * U(rng);
     StateJacobian J, Jref;

@@ -120,7 +120,8 @@ TEST_F(FlightReportTest, DataCarriesGeometryAndIndependentClearances) {
   EXPECT_NEAR(d["flight"]["clearance_obstacles"][1].get<double>(),
               0.2 - course_.true_vehicle.limits.radius, 1e-9);
   EXPECT_DOUBLE_EQ(d["flight"]["total_thrust"][0].get<double>(), 2.0);
-  EXPECT_EQ(d["steps"]["params"].size(), static_cast<std::size_t>(kNtheta));
+  // The conditions (rotors, wind) stayed nominal in this flight: only the physical ones show.
+  EXPECT_EQ(d["steps"]["params"].size(), static_cast<std::size_t>(kNphysical));
   EXPECT_DOUBLE_EQ(d["steps"]["params"][0]["sd"][0].get<double>(), 0.1);
 }
 
@@ -180,6 +181,32 @@ TEST(BatchReport, CountsRatesAndReasons) {
   ASSERT_EQ(d["by_obstacles"].size(), 1u);  // infeasible runs are not in the rates
   EXPECT_EQ(d["by_obstacles"][0]["feasible"], 2);
   EXPECT_EQ(d["runs"][1]["replay"], "quadnav fly x");
+  ASSERT_EQ(d["by_setting"].size(), 1u);  // lines without batch settings
+  EXPECT_EQ(d["by_setting"][0]["setting"], "nominal");
+}
+
+// Merged batches of one fault at two strengths: one rate per strength.
+TEST(BatchReport, RatesPerFaultStrength) {
+  auto line = [](double wind, bool success) {
+    return json{
+        {"feasible", true},
+        {"success", success},
+        {"obstacles", 3},
+        {"batch",
+         {{"perturb", 0.2},
+          {"faults",
+           {{"rotor_fault", nullptr}, {"wind_mps", wind}, {"outliers", 0.0}, {"dropout", 0.0}}},
+          {"estimate", "wind"}}}};
+  };
+  const json d = batchReportData({line(3, true), line(3, true), line(6, false), line(6, true)});
+  ASSERT_EQ(d["by_setting"].size(), 2u);
+  EXPECT_EQ(d["by_setting"][0]["setting"], "perturb 0.2, wind 3, estimate wind");
+  EXPECT_EQ(d["by_setting"][0]["success"], 2);
+  EXPECT_EQ(d["by_setting"][1]["setting"], "perturb 0.2, wind 6, estimate wind");
+  EXPECT_DOUBLE_EQ(d["by_setting"][1]["rate"].get<double>(), 0.5);
+  json rotor = {{"faults", {{"rotor_fault", "2:0.8@3.0"}}}};
+  EXPECT_EQ(settingLabel(rotor), "rotor 2:0.8@3.0");
+  EXPECT_EQ(settingLabel(json::object()), "nominal");
 }
 
 TEST(BatchReport, WilsonIntervalMatchesTheTextbook) {

@@ -328,6 +328,7 @@ TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
   EXPECT_FALSE(r.verdict.success);
   EXPECT_TRUE(r.verdict.clearance.collisionFree())
       << "min clearance " << r.verdict.clearance.min_clearance;
+  EXPECT_TRUE(r.violation_input.empty());
   EXPECT_EQ(r.fallbacks, c.timing.totalSteps());
   const Eigen::Vector3d end = r.plant.x.back().head<3>();
   EXPECT_LT((end - c.start.position).norm(), 0.1) << "it held the start position";

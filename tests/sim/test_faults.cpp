@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "quadnav/estimation/ekf.hpp"
+#include "quadnav/model/discrete_model.hpp"
 #include "quadnav/sim/faults.hpp"
 #include "tests/bundled_courses.hpp"
 
@@ -24,11 +25,19 @@ TEST(Faults, TheWeakRotorDeliversItsFractionFromItsTimeOn) {
   FaultOptions f;
   setRotorFault(f, "3:0.5@2.0");
   const FaultInjector inj(f, 1, 0.1);
+  EXPECT_EQ(inj.rotors(1.9), Eigen::Vector4d::Ones());
+  EXPECT_EQ(inj.rotors(2.0), Eigen::Vector4d(1.0, 1.0, 0.5, 1.0));
+  // The plant's rotor 3 then delivers half its command: the model's effectiveness ε_3.
+  Params th = nominalParams();
   const Input u = Input::Constant(0.6);
-  EXPECT_EQ(inj.rotors(u, 1.9), u);
-  const Input v = inj.rotors(u, 2.0);
-  EXPECT_DOUBLE_EQ(v[2], 0.3);
-  EXPECT_DOUBLE_EQ(v[0], 0.6);
+  const State healthy = discreteStep<double, double>(State::Zero(), u, th, 0.1);
+  th.segment<4>(kRotor1) = inj.rotors(2.0);
+  Input halved = u;
+  halved[2] = 0.3;
+  const Params nominal = nominalParams();
+  const State weak = discreteStep<double, double>(State::Zero(), u, th, 0.1);
+  EXPECT_EQ(weak, (discreteStep<double, double>(State::Zero(), halved, nominal, 0.1)));
+  EXPECT_NE(weak, healthy);
 }
 
 TEST(Faults, OutliersAreGrossAndDropoutsLose) {

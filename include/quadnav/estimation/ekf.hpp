@@ -1,13 +1,15 @@
 #pragma once
-// Extended Kalman filter on the augmented state [x; θ] ∈ R^21: the 12 vehicle states and the
-// 9 parameters of spec/model.md, the parameters as a random walk.
+// Extended Kalman filter on the augmented state [x; θ]: the 12 vehicle states and the
+// parameters of spec/model.md as a random walk. The 9 physical parameters are estimated; the 7
+// operating conditions (rotor effectiveness, wind) too when asked, else they stay nominal and
+// the filter is the 21-state filter.
 #include <Eigen/Core>
 
 #include "quadnav/model/parameters.hpp"
 
 namespace quadnav {
 
-inline constexpr int kNaug = kNx + kNtheta;  ///< 21
+inline constexpr int kNaug = kNx + kNtheta;  ///< 28 (21 while the conditions stay nominal)
 using AugVector = Eigen::Matrix<double, kNaug, 1>;
 using AugMatrix = Eigen::Matrix<double, kNaug, kNaug>;
 
@@ -35,7 +37,24 @@ struct EkfOptions {
   double param_initial = 0.2 / 1.7320508075688772;
   /// Whether gravity is estimated (it is not perturbed unless asked).
   bool estimate_gravity = false;
-  /// Parameter estimates are kept within [min_ratio, max_ratio] × nominal (physically valid).
+  /// Whether the rotors' effectiveness ε_1..4 is estimated (absorbs a weakened rotor).
+  bool estimate_rotors = false;
+  /// Initial and per-step random-walk standard deviations of each ε_i. The walk lets a sudden
+  /// loss be learned within a few steps: one rotor's 20 % loss is a 23 rad/s² torque.
+  double rotor_initial = 0.02;
+  double rotor_walk = 0.01;
+  /// Whether the wind w is estimated (absorbs a steady air flow through the drag term).
+  bool estimate_wind = false;
+  /// Initial and per-step random-walk standard deviations of w [m/s], horizontal and vertical.
+  double wind_initial = 2.0;
+  double wind_walk = 0.1;
+  double wind_vertical_factor = 0.5;
+  /// Bounds kept on the estimates of the conditions: ε_i ∈ [rotor_min, rotor_max], |w_i| ≤
+  /// wind_max.
+  double rotor_min = 0.2;
+  double rotor_max = 1.5;
+  double wind_max = 20.0;
+  /// Physical parameter estimates are kept within [min_ratio, max_ratio] × nominal.
   double min_ratio = 0.3;
   double max_ratio = 3.0;
   /// χ² gate on the normalised innovation squared (12 degrees of freedom; its 1 − 10⁻⁹ quantile
@@ -71,6 +90,10 @@ class Ekf {
   int rejected() const { return rejected_; }
 
  private:
+  struct Spread {
+    double initial = 0.0, walk = 0.0;  // standard deviations: initial, random walk per step
+  };
+  Spread spread(int i) const;  // of θ's entry i
   void clampParams();
 
   EkfOptions opt_;

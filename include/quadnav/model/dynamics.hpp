@@ -42,12 +42,19 @@ Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& phi, const T& the, const T& p
   return a;
 }
 
+/// Total thrust F = η Σ ε_i u_i [N] of the commands u.
+template <typename U, typename P>
+U totalThrust(const InputT<U>& u, const ParamsT<P>& th) {
+  return u[0] * (th[kThrustGain] * th[kRotor1]) + u[1] * (th[kThrustGain] * th[kRotor2]) +
+         u[2] * (th[kThrustGain] * th[kRotor3]) + u[3] * (th[kThrustGain] * th[kRotor4]);
+}
+
 /// Angular acceleration [ṗ, q̇, ṙ] from the rotor torques (X layout) and the gyroscopic terms.
 template <typename T, typename P, typename U>
 Eigen::Matrix<T, 3, 1> angularAcceleration(const T& p, const T& q, const T& r, const InputT<U>& u,
                                            const ParamsT<P>& th) {
-  const U T1 = u[0] * th[kThrustGain], T2 = u[1] * th[kThrustGain];
-  const U T3 = u[2] * th[kThrustGain], T4 = u[3] * th[kThrustGain];
+  const U T1 = u[0] * (th[kThrustGain] * th[kRotor1]), T2 = u[1] * (th[kThrustGain] * th[kRotor2]);
+  const U T3 = u[2] * (th[kThrustGain] * th[kRotor3]), T4 = u[3] * (th[kThrustGain] * th[kRotor4]);
   const U tau_x = (T1 - T2 - T3 + T4) * th[kArm];
   const U tau_y = (T1 + T2 - T3 - T4) * th[kArm];
   const U tau_z = (T2 - T1 - T3 + T4) * th[kYawCoeff];
@@ -59,22 +66,23 @@ Eigen::Matrix<T, 3, 1> angularAcceleration(const T& p, const T& q, const T& r, c
   return w;
 }
 
-/// ẋ = f(x, u, θ) exactly as in spec/model.md (NED, ZYX Euler, X rotor layout).
+/// ẋ = f(x, u, θ) exactly as in spec/model.md (NED, ZYX Euler, X rotor layout); with ε = 1 and
+/// w = 0 it is the 9-parameter model term for term.
 /// T is the scalar of x and u, P that of θ (both may be automatic-differentiation types;
 /// P = double when θ is a constant). The result has the scalar type of x.
 template <typename T, typename P>
 StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th) {
   const P drag_m = th[kDrag] * (P(1.0) / th[kMass]);
-  const T F = u[0] * th[kThrustGain] + u[1] * th[kThrustGain] + u[2] * th[kThrustGain] +
-              u[3] * th[kThrustGain];
+  const T F = totalThrust<T, P>(u, th);
   StateT<T> dx;
   dx.template segment<3>(kPx) = x.template segment<3>(kVx);
   dx.template segment<3>(kRoll) =
       eulerRates<T>(x[kRoll], x[kPitch], x[kRateP], x[kRateQ], x[kRateR]);
   const Eigen::Matrix<T, 3, 1> a = thrustAcceleration<T, P>(x[kRoll], x[kPitch], x[kYaw], F, th);
-  dx[kVx] = a[0] - x[kVx] * drag_m;
-  dx[kVy] = a[1] - x[kVy] * drag_m;
-  dx[kVz] = a[2] - x[kVz] * drag_m + T(th[kGravity]);
+  // Drag on the velocity relative to the air, −(c_D/m)(v − w).
+  dx[kVx] = a[0] - x[kVx] * drag_m + T(th[kWindN] * drag_m);
+  dx[kVy] = a[1] - x[kVy] * drag_m + T(th[kWindE] * drag_m);
+  dx[kVz] = a[2] - x[kVz] * drag_m + T(th[kGravity]) + T(th[kWindD] * drag_m);
   dx.template segment<3>(kRateP) =
       angularAcceleration<T, P, T>(x[kRateP], x[kRateQ], x[kRateR], u, th);
   return dx;

@@ -25,7 +25,7 @@ class HoverLqr {
 
  private:
   FeedbackGain K_;
-  double u_hover_;
+  Input u_hover_;  // equal delivered thrusts summing to m·g (hoverInput)
   double radius_ = 0.0;
   VehicleLimits limits_;
 };

@@ -105,7 +105,8 @@ struct FlightResult {
   std::vector<StepLog> steps;
   Trajectory first_plan;  ///< the open-loop plan of step 0
   FlightVerdict verdict;
-  Params true_params;
+  Params true_params;   ///< the plant's parameters at the start
+  Params final_params;  ///< and at the end (the faults' rotor effectiveness and last wind)
   int fallbacks = 0;
   int capped_applied = 0;  ///< capped solves whose last iterate was applied
   int max_consecutive_fallbacks = 0;
@@ -114,6 +115,10 @@ struct FlightResult {
   int measurements_rejected = 0;   ///< by the EKF's χ² gate or as non-finite
   int outliers = 0, dropouts = 0;  ///< injected by the fault options
   double compute_total_s = 0.0;    ///< all control computation (the planner is added by the caller)
+  /// What produced the input of the control period in which the flight first left the box or
+  /// entered an obstacle (StepLog::input_source: "plan", or the fallback's "track", "hold",
+  /// "hover"); empty when it never did.
+  std::string violation_input;
 };
 
 /// Flies the course: the plant starts at the course's start state with `true_params`, the

@@ -20,8 +20,9 @@ class FaultInjector {
   /// direction plus a first-order Gauss–Markov gust (τ = 2 s; σ = 0.2·S horizontally, 0.1·S
   /// vertically), the discrete form of a Dryden-like spectrum.
   Eigen::Vector3d wind();
-  /// The thrusts the rotors deliver at time t for the command u.
-  Input rotors(const Input& u, double t) const;
+  /// The rotors' effectiveness ε_1..4 over the period starting at time t (each delivers
+  /// ε_i × its command).
+  Eigen::Vector4d rotors(double t) const;
 
  private:
   FaultOptions f_;

@@ -46,10 +46,11 @@ class Plant {
   const Params& params() const { return theta_; }
   const PlantRecord& record() const { return rec_; }
   /// The air's velocity (NED, m/s) from now on: drag acts on the velocity relative to it.
-  void setWind(const Eigen::Vector3d& w) { wind_ = w; }
+  void setWind(const Eigen::Vector3d& w) { theta_.segment<3>(kWindN) = w; }
+  /// The rotors' effectiveness from now on: rotor i delivers ε_i × its command.
+  void setRotors(const Eigen::Vector4d& e) { theta_.segment<4>(kRotor1) = e; }
 
  private:
-  State windStep(const Input& u, double h) const;
   State x_;
   Params theta_;
   double dt_;
@@ -57,7 +58,6 @@ class Plant {
   double t_ = 0.0;
   int steps_ = 0;
   PlantRecord rec_;
-  Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
 };
 
 /// Full-state measurement with additive Gaussian noise (deterministic for a seed).
