@@ -8,6 +8,12 @@
 
 namespace quadnav {
 
+namespace {
+// Two rejected innovations agree when their difference, in the metric of S, is below this
+// fraction of the newer one's NIS (its length below half of the newer one's).
+constexpr double kPersistent = 0.25;
+}  // namespace
+
 State StateNoise::stddev() const {
   State s;
   s << Eigen::Vector3d::Constant(position), Eigen::Vector3d::Constant(angle),
@@ -58,6 +64,7 @@ void Ekf::predict(const Input& u) {
   AugMatrix F = AugMatrix::Identity();
   F.topLeftCorner<kNx, kNx>() = Jxu.leftCols<kNx>();
   F.topRightCorner<kNx, kNtheta>() = Jth;
+  Jth_ = Jth;
   s_.head<kNx>() = xn;
   P_ = F * P_ * F.transpose() + Q_;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
@@ -70,19 +77,27 @@ bool Ekf::update(const State& y) {
     return false;
   }
   // H = [I 0]: S = P_xx + R, K = P H^T S^-1 (28×12).
-  const Eigen::Matrix<double, kNx, kNx> S = P_.topLeftCorner<kNx, kNx>() + R_;
-  const Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> llt(S);
+  Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> llt(P_.topLeftCorner<kNx, kNx>() + R_);
   if (llt.info() != Eigen::Success) {
     ++rejected_;
     return false;
   }
   const State innovation = y - s_.head<kNx>();
   nis_ = innovation.dot(llt.solve(innovation));
+  // A fault in the estimated conditions (a rotor weakened, a gust) during the last step: if that
+  // explains a measurement the gate would reject, the filter takes it with the covariance of
+  // the fault hypothesis, so the estimate jumps with the fault instead of going blind.
+  if (opt_.gate > 0.0 && nis_ > opt_.gate && faultExplains(innovation, llt)) ++faults_detected_;
   // χ² gate: a measurement this unlikely under the filter's own covariance is an outlier. After
-  // gate_patience rejections in a row the filter itself is suspect (an unmodelled fault, not an
-  // outlier): it takes every measurement again until one passes the gate.
+  // gate_patience rejections in a row whose innovations agree with each other (a persistent
+  // mismatch: the filter is wrong, not the sensor; independent outliers point anywhere) it takes
+  // every measurement again until one passes the gate.
   if (opt_.gate > 0.0 && nis_ > opt_.gate && !resync_) {
-    if (++gated_in_a_row_ <= opt_.gate_patience) {
+    const State change = innovation - last_rejected_;
+    const bool persistent =
+        gated_in_a_row_ > 0 && change.dot(llt.solve(change)) < kPersistent * nis_;
+    last_rejected_ = innovation;
+    if (++gated_in_a_row_ <= opt_.gate_patience || !persistent) {
       ++rejected_;
       return false;
     }
@@ -99,6 +114,29 @@ bool Ekf::update(const State& y) {
   P_ = IKH * P_ * IKH.transpose() + K * R_ * K.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   clampParams();
+  return true;
+}
+
+bool Ekf::faultExplains(const State& innovation, Eigen::LLT<Eigen::Matrix<double, kNx, kNx>>& llt) {
+  // P_fault = P + G Σ Gᵀ: the conditions as if they had jumped by Σ^½ during the last
+  // prediction, G = ∂[x⁺; θ]/∂θ_conditions = [J_θ; I].
+  Eigen::Matrix<double, kNconditions, 1> sigma = Eigen::Matrix<double, kNconditions, 1>::Zero();
+  for (int i = kRotor1; i <= kRotor4; ++i)
+    if (opt_.estimate_rotors) sigma[i - kNphysical] = opt_.rotor_jump;
+  for (int i = kWindN; i <= kWindD; ++i)
+    if (opt_.estimate_wind) sigma[i - kNphysical] = opt_.wind_jump;
+  if (sigma.isZero()) return false;
+  Eigen::Matrix<double, kNaug, kNconditions> G = Eigen::Matrix<double, kNaug, kNconditions>::Zero();
+  G.topRows<kNx>() = Jth_.rightCols<kNconditions>() * sigma.asDiagonal();
+  G.bottomRows<kNconditions>() = sigma.asDiagonal();
+  const AugMatrix P_fault = P_ + G * G.transpose();
+  const Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> fault(P_fault.topLeftCorner<kNx, kNx>() + R_);
+  if (fault.info() != Eigen::Success) return false;
+  const double nis = innovation.dot(fault.solve(innovation));
+  if (!(nis <= opt_.gate)) return false;
+  P_ = P_fault;
+  llt = fault;
+  nis_ = nis;
   return true;
 }
 

@@ -108,8 +108,17 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     entry.y = sensor.measure(plant.state());
     if (faults.deliver(entry.y, entry.outlier)) {
       last_y = entry.y;
+      const int detected = ekf.faultsDetected();
       entry.measurement_rejected = !ekf.update(entry.y);
       entry.nis = ekf.lastNis();
+      entry.fault_detected = ekf.faultsDetected() > detected;
+      if (entry.fault_detected) {
+        ++out.faults_detected;
+        log::info("step " + std::to_string(j) +
+                  ": the measurement fails the chi2 gate but fits a sudden change of the "
+                  "estimated conditions: taken as a fault (NIS " +
+                  std::to_string(entry.nis) + ")");
+      }
       if (entry.measurement_rejected) {
         ++out.measurements_rejected;
         if (entry.y.allFinite())

@@ -45,6 +45,7 @@ std::vector<std::string> stepsColumns() {
   // The operating conditions came later (outputs.md: new columns go after the existing ones).
   params("th_", kNphysical, kNtheta);
   params("sd_", kNphysical, kNtheta);
+  c.push_back("fault_detected");
   return c;
 }
 
@@ -69,7 +70,7 @@ std::string stepsCsv(const FlightResult& r) {
          (l.outlier ? "1" : "0") + "," + l.input_source + "," + (l.reseeded ? "1" : "0");
     for (int i = kNphysical; i < kNtheta; ++i) s += "," + formatNumber(l.th_est[i]);
     for (int i = kNphysical; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
-    s += "\n";
+    s += std::string(",") + (l.fault_detected ? "1" : "0") + "\n";
   }
   return s;
 }
@@ -137,6 +138,7 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
       {"violation_input", r.violation_input.empty() ? json(nullptr) : json(r.violation_input)},
       {"estimator",
        {{"measurements_rejected", r.measurements_rejected},
+        {"faults_detected", r.faults_detected},
         {"outliers_injected", r.outliers},
         {"dropouts", r.dropouts},
         {"nis_median", percentile(nis, 0.5)},

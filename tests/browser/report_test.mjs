@@ -25,7 +25,7 @@ const { chromium } = require('playwright-core');
 // Expected traces per plot, from the course file alone (not from the page).
 function expectedPlots() {
   if (kind === 'batch') {
-    return { hist_course: 1, hist_step: 1, scatter: 2, rate_by_obstacles: 1 };
+    return { hist_course: 1, hist_step: 1, scatter: 2, rate_by_obstacles: 1, rate_by_setting: 1 };
   }
   const course = JSON.parse(readFileSync(coursePath, 'utf8'));
   const n = (course.obstacles || []).length;

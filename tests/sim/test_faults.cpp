@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "quadnav/estimation/ekf.hpp"
 #include "quadnav/model/discrete_model.hpp"
@@ -125,6 +126,54 @@ TEST(EkfGate, AnOutlierIsRejectedAGoodMeasurementIsNot) {
   far = ekf.state();
   far[kPx] += 0.5;
   EXPECT_FALSE(ekf.update(far));
+}
+
+// Outliers in random directions, many in a row, never make the filter resynchronise on them.
+TEST(EkfGate, ARunOfOutliersStaysRejected) {
+  Ekf ekf(State::Zero(), nominalParams(), EkfOptions{}, 0.1);
+  const Input hover = Input::Constant(hoverThrust(nominalParams()));
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int k = 0; k < 10; ++k) {
+    ekf.predict(hover);
+    State y = ekf.state();
+    Eigen::Vector3d d(n(rng), n(rng), n(rng));
+    y.head<3>() += (0.5 + 0.1 * k) * d.normalized();
+    EXPECT_FALSE(ekf.update(y)) << "outlier " << k;
+  }
+  EXPECT_EQ(ekf.rejected(), 10);
+  EXPECT_LT(ekf.state().head<3>().norm(), 1e-3);  // the estimate did not follow them
+}
+
+// With the rotors estimated, a measurement that a sudden rotor loss explains is taken as a fault
+// and that rotor's estimate jumps; a position outlier is still rejected. (A 40 % loss at hover
+// gives NIS ≈ 970 with the filter's own covariance and ≈ 120 under the fault hypothesis; the
+// gate is set between them.)
+TEST(EkfGate, ASuddenRotorLossIsTakenAsAFaultNotAnOutlier) {
+  EkfOptions o;
+  o.estimate_rotors = true;
+  o.gate = 500.0;
+  Params weak = nominalParams();
+  weak[kRotor2] = 0.6;  // far outside the random walk
+  State x = State::Zero();
+  Ekf ekf(x, nominalParams(), o, 0.1);
+  const Input hover = Input::Constant(hoverThrust(nominalParams()));
+  for (int k = 0; k < 30; ++k) {  // a healthy hover first: the filter grows confident
+    ekf.predict(hover);
+    ASSERT_TRUE(ekf.update(x));
+  }
+  ekf.predict(hover);
+  x = discreteStep<double, double>(x, hover, weak, 0.1);  // the rotor fails during the step
+  EXPECT_TRUE(ekf.update(x));
+  EXPECT_EQ(ekf.faultsDetected(), 1);
+  EXPECT_EQ(ekf.rejected(), 0);
+  EXPECT_LT(ekf.params()[kRotor2], 0.8);
+  EXPECT_GT(ekf.params()[kRotor1], 0.9);
+  ekf.predict(hover);
+  State y = ekf.state();
+  y[kPx] += 0.5;
+  EXPECT_FALSE(ekf.update(y));
+  EXPECT_EQ(ekf.faultsDetected(), 1);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // parameters of spec/model.md as a random walk. The 9 physical parameters are estimated; the 7
 // operating conditions (rotor effectiveness, wind) too when asked, else they stay nominal and
 // the filter is the 21-state filter.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "quadnav/model/parameters.hpp"
@@ -51,6 +52,10 @@ struct EkfOptions {
   double wind_vertical_factor = 0.5;
   /// Bounds kept on the estimates of the conditions: ε_i ∈ [rotor_min, rotor_max], |w_i| ≤
   /// wind_max.
+  /// Standard deviations of a sudden change of the conditions that the filter considers when a
+  /// measurement fails the χ² gate (a fault hypothesis, see Ekf::update).
+  double rotor_jump = 0.5;
+  double wind_jump = 3.0;
   double rotor_min = 0.2;
   double rotor_max = 1.5;
   double wind_max = 20.0;
@@ -63,7 +68,8 @@ struct EkfOptions {
   /// NIS of 10⁴ and more; 0 disables the gate.
   double gate = 1000.0;
   /// Rejections in a row after which the filter takes every measurement again, until one
-  /// passes the gate (a persistent mismatch is the filter's error, not a run of outliers).
+  /// passes the gate, provided the last two rejected innovations agree (a persistent mismatch
+  /// is the filter's error; a run of outliers points in random directions and stays rejected).
   int gate_patience = 3;
 };
 
@@ -77,7 +83,10 @@ class Ekf {
   /// x⁻ = RK4(x, u, θ), θ⁻ = θ; P⁻ = F P Fᵀ + Q.
   void predict(const Input& u);
   /// Measurement update with the full-state measurement y; returns false, changing nothing,
-  /// when y has a non-finite entry or fails the χ² gate (the measurement is rejected).
+  /// when y has a non-finite entry or fails the χ² gate (the measurement is rejected). When the
+  /// conditions are estimated, a measurement that fails the gate but passes it under a sudden
+  /// change of them during the last step (covariance + G Σ Gᵀ, Σ from rotor_jump, wind_jump)
+  /// is taken with that covariance: a fault detected (faultsDetected()).
   bool update(const State& y);
   /// The normalised innovation squared of the last update (NaN if y was not finite).
   double lastNis() const { return nis_; }
@@ -88,6 +97,8 @@ class Ekf {
   /// Standard deviations of the parameter estimates.
   Params paramStddev() const;
   int rejected() const { return rejected_; }
+  /// Measurements that failed the gate and were taken as a sudden change of the conditions.
+  int faultsDetected() const { return faults_detected_; }
 
  private:
   struct Spread {
@@ -95,6 +106,7 @@ class Ekf {
   };
   Spread spread(int i) const;  // of θ's entry i
   void clampParams();
+  bool faultExplains(const State& innovation, Eigen::LLT<Eigen::Matrix<double, kNx, kNx>>& llt);
 
   EkfOptions opt_;
   double dt_;
@@ -103,7 +115,10 @@ class Ekf {
   AugMatrix P_;
   AugMatrix Q_;
   Eigen::Matrix<double, kNx, kNx> R_;
+  Eigen::Matrix<double, kNx, kNtheta> Jth_ = Eigen::Matrix<double, kNx, kNtheta>::Zero();
   int rejected_ = 0;
+  int faults_detected_ = 0;
+  State last_rejected_ = State::Zero();  // innovation of the last rejected measurement
   int gated_in_a_row_ = 0;
   bool resync_ = false;  // taking every measurement after gate_patience rejections
   double nis_ = 0.0;

@@ -98,6 +98,8 @@ struct StepLog {
   /// What produced the input: "plan", "track" (LQR on the last plan) or "hold" (LQR hold).
   std::string input_source = "plan";
   bool reseeded = false;  ///< the solver was re-seeded before this step's solve
+  /// The measurement failed the gate but fitted a sudden change of the estimated conditions.
+  bool fault_detected = false;
 };
 
 struct FlightResult {
@@ -113,6 +115,7 @@ struct FlightResult {
   int deadline_misses = 0;  ///< control steps whose compute exceeded T_s
   int reseeds = 0;
   int measurements_rejected = 0;   ///< by the EKF's χ² gate or as non-finite
+  int faults_detected = 0;         ///< measurements taken as a sudden change of the conditions
   int outliers = 0, dropouts = 0;  ///< injected by the fault options
   double compute_total_s = 0.0;    ///< all control computation (the planner is added by the caller)
   /// What produced the input of the control period in which the flight first left the box or
