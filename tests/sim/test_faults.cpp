@@ -147,8 +147,8 @@ TEST(EkfGate, ARunOfOutliersStaysRejected) {
 
 // With the rotors estimated, a measurement that a sudden rotor loss explains is taken as a fault
 // and that rotor's estimate jumps; a position outlier is still rejected. (A 40 % loss at hover
-// gives NIS ≈ 970 with the filter's own covariance and ≈ 120 under the fault hypothesis; the
-// gate is set between them.)
+// gives NIS ≈ 120 under the fault hypothesis and well above 500 with the filter's own
+// covariance; the gate is set between them.)
 TEST(EkfGate, ASuddenRotorLossIsTakenAsAFaultNotAnOutlier) {
   EkfOptions o;
   o.estimate_rotors = true;

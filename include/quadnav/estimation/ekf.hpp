@@ -40,10 +40,11 @@ struct EkfOptions {
   bool estimate_gravity = false;
   /// Whether the rotors' effectiveness ε_1..4 is estimated (absorbs a weakened rotor).
   bool estimate_rotors = false;
-  /// Initial and per-step random-walk standard deviations of each ε_i. The walk lets a sudden
-  /// loss be learned within a few steps: one rotor's 20 % loss is a 23 rad/s² torque.
+  /// Initial and per-step random-walk standard deviations of each ε_i. The walk is slow so that
+  /// ε̂ stays steady (its jitter moves the torques, and the NMPC's warm start with them); a
+  /// sudden loss is taken by the fault hypothesis of update().
   double rotor_initial = 0.02;
-  double rotor_walk = 0.01;
+  double rotor_walk = 0.002;
   /// Whether the wind w is estimated (absorbs a steady air flow through the drag term).
   bool estimate_wind = false;
   /// Initial and per-step random-walk standard deviations of w [m/s], horizontal and vertical.
