@@ -106,7 +106,9 @@ std::string resultLineProblem(const json& l) {
 }
 
 std::vector<json> readLines(const std::vector<std::string>& files) {
-  std::map<int, json> byRun;
+  // Keyed by the batch's settings and the run: shards of one batch share their settings, while
+  // batches of different faults or strengths merged into one report keep all their runs.
+  std::map<std::pair<std::string, int>, json> byRun;
   for (const auto& f : files) {
     std::ifstream in(f);
     if (!in) throw UsageError(f + ": cannot open");
@@ -120,7 +122,8 @@ std::vector<json> readLines(const std::vector<std::string>& files) {
         if (const std::string why = resultLineProblem(l); !why.empty())
           throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + why + ")");
         const int run = l["run"].get<int>();
-        if (!byRun.emplace(run, std::move(l)).second)
+        const std::string batch = l.contains("batch") ? l["batch"].dump() : "";
+        if (!byRun.emplace(std::pair{batch, run}, std::move(l)).second)
           std::fprintf(stderr, "warning: %s:%d: run %d appears again; the first line is kept\n",
                        f.c_str(), n, run);
       } catch (const json::exception& e) {

@@ -11,8 +11,9 @@ namespace quadnav::app {
 void printSummary(const std::vector<nlohmann::json>& lines);
 /// What is wrong with a result line ("" when nothing): the keys verify writes, each of its type.
 std::string resultLineProblem(const nlohmann::json& line);
-/// The lines of the files, one per run (the first kept when a run appears twice, with a
-/// warning), in run order; a UsageError naming file and line for a malformed one.
+/// The lines of the files, one per run of each batch (the first kept when a run of a batch
+/// appears twice, with a warning), batch by batch in run order; a UsageError naming file and
+/// line for a malformed one.
 std::vector<nlohmann::json> readLines(const std::vector<std::string>& files);
 
 }  // namespace quadnav::app

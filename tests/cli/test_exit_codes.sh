@@ -136,6 +136,10 @@ echo '{"run": 3, "failures": [1]}' > "$tmp/badres.jsonl"
 expect 2 "badres.jsonl:1: not a result line (\"failures\" must hold strings)" -- "$Q" verify --merge "$tmp/badres.jsonl" --report "$tmp/bad.html"
 [ -e "$tmp/bad.html" ] && { echo "FAIL: report written from a bad results file"; fail=1; }
 expect 0 "appears again" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/s0.jsonl"
+# Batches of other settings keep their runs when merged (one report across faults).
+"$Q" verify --runs 2 --obstacles 1-2 --seed 7 --wind 1 --estimate wind --out "$tmp/w.jsonl" >/dev/null 2>&1
+n0=$(wc -l < "$tmp/s0.jsonl")
+expect 0 "verify   $((n0 + 2)) runs" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/w.jsonl"
 # Limits (configurable): course size, obstacle count, grid cells, wall-clock time per command and
 # per verify run; a time limit ends the command with exit 1, a message and no output file.
 expect 2 "4 obstacles exceed the limit of 3" -- "$Q" check "$C/default.json" --max-obstacles 3
