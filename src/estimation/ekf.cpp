@@ -39,6 +39,9 @@ Ekf::Ekf(const State& x0, const Params& theta0, const EkfOptions& options, doubl
     P_(kNx + i, kNx + i) = sp.initial * sp.initial;
     Q_(kNx + i, kNx + i) = sp.walk * sp.walk;
   }
+  fault_sigma_.setZero();
+  if (opt_.estimate_rotors) fault_sigma_.head<4>().setConstant(opt_.rotor_jump);
+  if (opt_.estimate_wind) fault_sigma_.tail<3>().setConstant(opt_.wind_jump);
 }
 
 Ekf::Spread Ekf::spread(int i) const {
@@ -120,11 +123,7 @@ bool Ekf::update(const State& y) {
 bool Ekf::faultExplains(const State& innovation, Eigen::LLT<Eigen::Matrix<double, kNx, kNx>>& llt) {
   // P_fault = P + G Σ Gᵀ: the conditions as if they had jumped by Σ^½ during the last
   // prediction, G = ∂[x⁺; θ]/∂θ_conditions = [J_θ; I].
-  Eigen::Matrix<double, kNconditions, 1> sigma = Eigen::Matrix<double, kNconditions, 1>::Zero();
-  for (int i = kRotor1; i <= kRotor4; ++i)
-    if (opt_.estimate_rotors) sigma[i - kNphysical] = opt_.rotor_jump;
-  for (int i = kWindN; i <= kWindD; ++i)
-    if (opt_.estimate_wind) sigma[i - kNphysical] = opt_.wind_jump;
+  const auto& sigma = fault_sigma_;
   if (sigma.isZero()) return false;
   Eigen::Matrix<double, kNaug, kNconditions> G = Eigen::Matrix<double, kNaug, kNconditions>::Zero();
   G.topRows<kNx>() = Jth_.rightCols<kNconditions>() * sigma.asDiagonal();

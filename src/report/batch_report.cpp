@@ -4,7 +4,8 @@
 #include <cmath>
 #include <map>
 #include <set>
-#include <sstream>
+
+#include "quadnav/report/files.hpp"
 
 namespace quadnav {
 
@@ -28,11 +29,7 @@ std::pair<double, double> wilsonInterval(int k, int n) {
 std::string settingLabel(const json& batch) {
   std::string s;
   auto add = [&s](const std::string& part) { s += (s.empty() ? "" : ", ") + part; };
-  auto number = [](const json& v) {
-    std::ostringstream o;
-    o << v.get<double>();
-    return o.str();
-  };
+  auto number = [](const json& v) { return formatNumber(v.get<double>()); };
   if (batch.contains("perturb") && batch["perturb"].is_number())
     add("perturb " + number(batch["perturb"]));
   const json f = batch.value("faults", json::object());

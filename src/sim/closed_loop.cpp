@@ -112,13 +112,11 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       entry.measurement_rejected = !ekf.update(entry.y);
       entry.nis = ekf.lastNis();
       entry.fault_detected = ekf.faultsDetected() > detected;
-      if (entry.fault_detected) {
-        ++out.faults_detected;
+      if (entry.fault_detected)
         log::info("step " + std::to_string(j) +
                   ": the measurement fails the chi2 gate but fits a sudden change of the "
                   "estimated conditions: taken as a fault (NIS " +
                   std::to_string(entry.nis) + ")");
-      }
       if (entry.measurement_rejected) {
         ++out.measurements_rejected;
         if (entry.y.allFinite())
@@ -264,6 +262,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
                  " steps in a row");
   out.plant = plant.record();
   out.final_params = plant.params();
+  out.faults_detected = ekf.faultsDetected();
   out.verdict = judgeFlight(course, out.plant, applied, true_params);
   if (const auto& f = out.verdict.clearance.first_violation) {
     // The sample at t ends the period [k T_s, (k + 1) T_s) that contains it (t = 0 is step 0).

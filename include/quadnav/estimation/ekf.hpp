@@ -119,7 +119,10 @@ class Ekf {
   Eigen::Matrix<double, kNx, kNtheta> Jth_ = Eigen::Matrix<double, kNx, kNtheta>::Zero();
   int rejected_ = 0;
   int faults_detected_ = 0;
-  State last_rejected_ = State::Zero();  // innovation of the last rejected measurement
+  State last_rejected_ = State::Zero();
+  Eigen::Matrix<double, kNconditions, 1>
+      fault_sigma_;  // of the fault hypothesis, per condition  // innovation of the last rejected
+                     // measurement
   int gated_in_a_row_ = 0;
   bool resync_ = false;  // taking every measurement after gate_patience rejections
   double nis_ = 0.0;
