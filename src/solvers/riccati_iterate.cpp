@@ -124,6 +124,7 @@ void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
         q.g[i] += mu / d;
       }
     }
+    Eigen::Matrix3d Hp = Eigen::Matrix3d::Zero();
     for (int i = 0; i < s.m; ++i) {
       double sigma = 0.0, rhs = 0.0;
       if (s.row_lo[i]) {
@@ -138,10 +139,17 @@ void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
       }
       rhs += sigma * (s.c[i] - s.s[i]);
       if (sigma == 0.0 && rhs == 0.0) continue;
+      if (i >= s.pos_rows) {  // a position row: its Jacobian is zero past w[0..2]
+        const Eigen::Vector3d Ci = s.C.row(i).head<3>().transpose();
+        Hp.noalias() += sigma * Ci * Ci.transpose();
+        q.g.head<3>() += rhs * Ci;
+        continue;
+      }
       const auto Ci = s.C.row(i);
       q.H.noalias() += sigma * Ci.transpose() * Ci;
       q.g.noalias() += rhs * Ci.transpose();
     }
+    q.H.topLeftCorner<3, 3>() += Hp;
     // Variables that are not the solver's (x_0, stage N's controls, fixed ones) do not move.
     for (int i = 0; i < kNw; ++i)
       if (!s.free[i] && !(k == 0 && i < kNx)) {

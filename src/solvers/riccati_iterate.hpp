@@ -21,6 +21,7 @@ struct Stage {
   StageVector zl, zu;  // bound multipliers (0 where there is no bound)
   State lambda;        // dynamics into stage k
   int m = 0;           // rows
+  int pos_rows = 0;    // rows from this one on act on the position w[0..2] alone
   Eigen::VectorXd c, rl, ru, s, y, vl, vu;
   std::vector<char> row_lo, row_hi;
   RowJacobian C;

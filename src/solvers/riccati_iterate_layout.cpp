@@ -49,6 +49,7 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
       }
     }
     s.m = ocp.rows(k);
+    s.pos_rows = k >= 1 ? ocp.positionRowOffset(k) : s.m;
     ocp.rowBounds(k, s.rl.data(), s.ru.data());
     ocp.rowValues(k, s.w, s.c.data());
     for (int i = 0; i < s.m; ++i) {
