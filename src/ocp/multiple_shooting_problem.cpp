@@ -241,6 +241,7 @@ PrimalDual MultipleShootingProblem::shift(const PrimalDual& prev, int N_prev) co
   const int n = kStage * N + kNx, m = rowsPerStage() * N;
   PrimalDual out;
   out.z.resize(n);
+  out.barrier = prev.barrier;
   const bool duals = prev.hasDuals();
   if (duals) {
     out.lambda.resize(m);

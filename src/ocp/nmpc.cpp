@@ -23,6 +23,9 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
     start = problem_.shift(previous_, previous_N_);
     req.warm_start = opt_.warm_start;
     req.max_iterations = opt_.warm_max_iterations;
+    // Continuing an unfinished solve: it gets the budget of a warm solve and its cold retry,
+    // and is not restarted cold (a cold solve within the warm cap would start it over).
+    if (!previous_converged_ && opt_.cold_retry) req.max_iterations *= 2;
   } else {
     if (!guess) throw std::invalid_argument("Nmpc::solve: a cold solve needs an initial guess");
     start.z = problem_.pack(*guess);
@@ -31,9 +34,12 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
   step.warm = req.warm_start && start.hasDuals();
   step.result = solver_.solveOcp(problem_, start, req);
-  if (step.warm && opt_.cold_retry && !step.result.converged()) {
-    // A warm start at a small barrier parameter can stall far from the new optimum (after a
-    // large change of θ̂, say): solve once more from the same primal point, cold.
+  // A warm start at a small barrier parameter can stall far from the new optimum (after a
+  // large change of θ̂, say): solve once more from the same primal point, cold — unless the
+  // warm start continued an unfinished solve and only reached its cap again.
+  const bool stalled = previous_converged_ || step.result.status == SolveStatus::kFailure ||
+                       step.result.status == SolveStatus::kInfeasible;
+  if (step.warm && opt_.cold_retry && !step.result.converged() && stalled) {
     PrimalDual primal{start.z, {}, {}, {}};
     SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{req.max_iterations, false});
     retry.solve_time_s += step.result.solve_time_s;
@@ -51,6 +57,7 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
     previous_ = step.result.solution;
     previous_N_ = step.horizon;
     has_previous_ = true;
+    previous_converged_ = step.result.converged();
   } else if (has_previous_) {
     previous_ = start;
     previous_N_ = step.horizon;

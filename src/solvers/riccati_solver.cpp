@@ -99,13 +99,17 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   stats_ = {};
 
   const bool warm = request.warm_start && start.hasDuals();
-  double mu = warm ? o.warm_mu_init : o.mu_init;
+  // A warm start resumes at the barrier parameter where the solve of its point stopped: far
+  // above warm_mu_init when that solve was cut off at its cap.
+  double mu = warm ? std::max(o.warm_mu_init, start.barrier) : o.mu_init;
+  stats_.initial_mu = mu;
   const double mu_min = o.tol / 10.0;
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
 
   SolveResult out;
   auto finish = [&](SolveStatus status, const char* word) {
     out = it.result(problem, status, word, out.iterations);
+    out.solution.barrier = mu;  // where a warm start from this point resumes
     stats_.final_mu = mu;
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     if (log::enabled(log::Level::kDebug))

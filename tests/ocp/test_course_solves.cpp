@@ -7,6 +7,7 @@
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
 namespace quadnav {
@@ -88,6 +89,25 @@ TEST(Nmpc, NominalShrinkingHorizonLoopReachesTheTarget) {
     }
   }
   EXPECT_LT(static_cast<double>(warm_iterations) / warm_steps, 0.5 * cold_iterations);
+}
+
+// A cold solve stopped at its cap is continued by the next step, warm, from its barrier
+// parameter, with the budget of a warm solve and its retry, and not started over cold.
+TEST(Nmpc, AWarmStepContinuesACappedColdSolveInsteadOfRestartingIt) {
+  const Course c = bundledCourse("narrow10");
+  RiccatiSolver solver;
+  NmpcOptions opt;
+  opt.cold_max_iterations = 5;
+  Nmpc mpc(c, opt, solver);
+  const Trajectory guess = astarGuess(c);
+  const NmpcStep first = mpc.solve(0, c.start.state(), c.vehicle.params, &guess);
+  ASSERT_EQ(first.result.status, SolveStatus::kIterationCap);
+  const NmpcStep next = mpc.solve(1, first.plan.x[1], c.vehicle.params);
+  EXPECT_TRUE(next.warm);
+  EXPECT_FALSE(next.retried);
+  EXPECT_EQ(solver.statistics().initial_mu, first.result.solution.barrier);
+  EXPECT_GT(next.result.iterations, opt.warm_max_iterations);  // more than a warm cap's work
+  EXPECT_LE(next.result.iterations, 2 * opt.warm_max_iterations);
 }
 
 }  // namespace

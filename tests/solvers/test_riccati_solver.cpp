@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "quadnav/course/course_reader.hpp"
@@ -105,6 +106,28 @@ TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
   EXPECT_EQ(s.result.iterations, 5);
   EXPECT_TRUE(s.result.solution.z.allFinite());
   EXPECT_EQ(s.trajectory.intervals(), c.timing.totalSteps());
+}
+
+// A solve hands its final barrier parameter on, and a warm start resumes there: far above
+// warm_mu_init after a capped solve, at warm_mu_init or a little above after a converged one.
+TEST(RiccatiSolver, AWarmStartFromACappedSolveResumesAtItsBarrierParameter) {
+  const Course c = bundledCourse("narrow10");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual start;
+  start.z = p.pack(astarGuess(c));
+  RiccatiSolver solver;
+  const SolveResult capped = solver.solveOcp(p, start, SolveRequest{10, false});
+  ASSERT_EQ(capped.status, SolveStatus::kIterationCap);
+  EXPECT_EQ(capped.solution.barrier, solver.statistics().final_mu);
+  EXPECT_GT(capped.solution.barrier, solver.options().warm_mu_init);
+  const SolveResult resumed = solver.solveOcp(p, capped.solution, SolveRequest{200, true});
+  EXPECT_EQ(solver.statistics().initial_mu, capped.solution.barrier);
+  ASSERT_TRUE(resumed.converged()) << resumed.solver_status;
+  solver.solveOcp(p, resumed.solution, SolveRequest{200, true});
+  EXPECT_EQ(solver.statistics().initial_mu,
+            std::max(solver.options().warm_mu_init, resumed.solution.barrier));
+  EXPECT_LT(solver.statistics().initial_mu, 10 * solver.options().warm_mu_init);
 }
 
 TEST(RiccatiSolver, NonFiniteModelIsAFailureNotACrash) {

@@ -22,8 +22,11 @@ struct NmpcOptions {
   int cold_max_iterations = 45;
   int warm_max_iterations = 20;
   bool warm_start = true;  ///< shift the previous primal and dual solution
-  /// When a warm-started solve does not converge, solve again cold from the same primal point
-  /// (within the same warm iteration cap); the step's time and iterations count both.
+  /// When a warm-started solve fails, or does not converge from a converged previous solution,
+  /// solve again cold from the same primal point (within the warm solve's cap); the step's time
+  /// and iterations count both. A warm solve that continues an unfinished one (the previous
+  /// step stopped at its cap) has twice the warm cap instead and is retried only when it fails.
+  /// Off: every warm solve has the warm cap and no retry.
   bool cold_retry = true;
 };
 
@@ -61,6 +64,7 @@ class Nmpc {
   PrimalDual previous_;
   int previous_N_ = 0;
   bool has_previous_ = false;
+  bool previous_converged_ = false;  ///< whether previous_ is a converged solution
 };
 
 }  // namespace quadnav

@@ -41,6 +41,9 @@ struct PrimalDual {
   Eigen::VectorXd lambda;             ///< constraint multipliers (IPOPT's signs)
   Eigen::VectorXd lower_multipliers;  ///< of the variables' lower bounds (≥ 0)
   Eigen::VectorXd upper_multipliers;  ///< of the variables' upper bounds (≥ 0)
+  /// The barrier parameter μ at which an interior-point solve stopped here (0: unknown); a warm
+  /// start of the Riccati solver resumes at it when above warm_mu_init.
+  double barrier = 0.0;
   /// Whether the multipliers are meaningful (a warm start needs them).
   bool hasDuals() const { return lambda.size() > 0; }
 };

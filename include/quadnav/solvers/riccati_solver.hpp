@@ -41,6 +41,7 @@ struct RiccatiStatistics {
   int inertia_corrections = 0;  ///< Riccati sweeps redone with a larger regularisation
   int line_search_trials = 0;
   int soft_restorations = 0;  ///< steps taken because they reduced the KKT error (no line search)
+  double initial_mu = 0.0;    ///< barrier parameter the solve started at
   double final_mu = 0.0;
 };
 
