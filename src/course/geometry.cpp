@@ -128,10 +128,15 @@ double ellipseSignedDistance(double a, double b, double x, double y) {
   return level < 1.0 ? -d : d;
 }
 
-Eigen::Vector2d EllipticCylinder::local(const Eigen::Vector3d& p) const {
+Eigen::Matrix2d EllipticCylinder::toLocal() const {
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
-  const double dx = p[0] - center[0], dy = p[1] - center[1];
-  return {c * dx + s * dy, -s * dx + c * dy};
+  Eigen::Matrix2d R;
+  R << c, s, -s, c;
+  return R;
+}
+
+Eigen::Vector2d EllipticCylinder::local(const Eigen::Vector3d& p) const {
+  return toLocal() * (p.head<2>() - center);
 }
 
 double EllipticCylinder::ellipseLevel(const Eigen::Vector3d& p) const {
@@ -150,8 +155,12 @@ double EllipticCylinder::horizontalSignedDistance(const Eigen::Vector3d& p) cons
 }
 
 double EllipticCylinder::signedDistance(const Eigen::Vector3d& p) const {
-  const double dh = horizontalSignedDistance(p);      // > 0 outside the ellipse
-  const double dv = top_z - p[2];                     // > 0 above the top
+  return signedDistance(local(p), p[2]);
+}
+
+double EllipticCylinder::signedDistance(const Eigen::Vector2d& l, double z) const {
+  const double dh = ellipseSignedDistance(semi_axes[0], semi_axes[1], l[0], l[1]);  // > 0 outside
+  const double dv = top_z - z;                        // > 0 above the top
   if (dh < 0.0 && dv < 0.0) return std::max(dh, dv);  // inside: minus the shallower depth
   return std::hypot(std::max(dh, 0.0), std::max(dv, 0.0));
 }

@@ -10,8 +10,7 @@ ObstacleConstraint::ObstacleConstraint(const EllipticCylinder& obstacle, bool fl
     : o_(obstacle), flyable_(flyable), s_(sharpness) {
   lower_ = flyable ? std::log(2.0) / sharpness : margin;
   half_l_ = 0.5 * std::min(o_.semi_axes[0], o_.semi_axes[1]);
-  const double c = std::cos(o_.yaw_rad), s = std::sin(o_.yaw_rad);
-  R_ << c, s, -s, c;
+  R_ = o_.toLocal();
   inv_axes2_ = o_.semi_axes.cwiseProduct(o_.semi_axes).cwiseInverse();
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace quadnav {
 
@@ -73,18 +74,22 @@ OccupancyGrid buildOccupancyGrid(const Course& course, const GridOptions& opt) {
   const Eigen::Vector3d& g = course.target.position;
 
   // Cheap rejection per obstacle: a point farther than the clearance from the ellipse's
-  // bounding rectangle or above top − clearance is free of it.
+  // bounding rectangle or above top − clearance is free of it. (The rotations are computed
+  // once: their sines and cosines were most of the grid's time.)
+  std::vector<Eigen::Matrix2d> to_local;
+  for (const auto& o : course.obstacles) to_local.push_back(o.toLocal());
   for (int idx = 0; idx < grid.size(); ++idx) {
     const Eigen::Vector3d p = grid.center(idx);
     double d = course.box.signedDistance(p);
-    for (const auto& o : course.obstacles) {
+    for (std::size_t j = 0; j < course.obstacles.size(); ++j) {
+      const EllipticCylinder& o = course.obstacles[j];
       if (d < clearance) break;
       if (p[2] <= o.top_z - clearance) continue;
-      const Eigen::Vector2d l = o.local(p);
+      const Eigen::Vector2d l = to_local[j] * (p.head<2>() - o.center);
       if (std::abs(l[0]) >= o.semi_axes[0] + clearance ||
           std::abs(l[1]) >= o.semi_axes[1] + clearance)
         continue;
-      d = std::min(d, o.signedDistance(p));
+      d = std::min(d, o.signedDistance(l, p[2]));
     }
     if (d >= clearance) continue;
     bool free_near_end = (p - s).norm() <= relax || (p - g).norm() <= relax;

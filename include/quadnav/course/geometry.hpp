@@ -26,6 +26,8 @@ class OrientedBox {
   /// Distance from p to the nearest face, positive inside, negative outside [m]. For a point
   /// outside, the value is minus the distance by which it exceeds the farthest-violated face.
   double signedDistance(const Eigen::Vector3d& p) const;
+  /// signedDistance of a point given by its horizontal offset l = local(p) and its NED z.
+  double signedDistance(const Eigen::Vector2d& l, double z) const;
   /// Index 0..5 of the face nearest to p (2a: −axis a, 2a+1: +axis a).
   int nearestFace(const Eigen::Vector3d& p) const;
   bool contains(const Eigen::Vector3d& p, double margin = 0.0) const {
@@ -60,7 +62,10 @@ struct EllipticCylinder {
   double top_z = 0.0;                                   ///< NED z of the top [m]
   double yaw_rad = 0.0;
 
-  /// Horizontal offset in the ellipse frame.
+  /// Rz(−yaw), the rotation into the ellipse frame (computed once by callers that evaluate many
+  /// points; local() computes it on every call).
+  Eigen::Matrix2d toLocal() const;
+  /// Horizontal offset in the ellipse frame, toLocal()·([x, y] − centre).
   Eigen::Vector2d local(const Eigen::Vector3d& p) const;
   /// (d1/a)² + (d2/b)²: < 1 strictly inside the ellipse.
   double ellipseLevel(const Eigen::Vector3d& p) const;
@@ -70,6 +75,8 @@ struct EllipticCylinder {
   /// negative inside (minus the penetration depth: the smaller of the depth below the top and
   /// the horizontal depth inside the ellipse).
   double signedDistance(const Eigen::Vector3d& p) const;
+  /// signedDistance of a point given by its horizontal offset l = local(p) and its NED z.
+  double signedDistance(const Eigen::Vector2d& l, double z) const;
   /// Horizontal signed distance to the ellipse boundary (ignoring the top) [m].
   double horizontalSignedDistance(const Eigen::Vector3d& p) const;
   /// The same cylinder with both semi-axes grown by δ and its top raised by δ.
