@@ -83,12 +83,22 @@ TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
   EXPECT_GT(b.result.iterations, a.result.iterations);  // linear, not quadratic, convergence
 }
 
-TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
-  const Course c = bundledCourse("default");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+// A bundled course's whole-horizon problem at its start, and its A* guess as a cold start.
+struct CourseProblem {
+  Course course;
+  MultipleShootingProblem problem;
   PrimalDual start;
-  start.z = p.pack(astarGuess(c));
+  explicit CourseProblem(const char* name)
+      : course(bundledCourse(name)), problem(course, OcpOptions{}) {
+    problem.configure(course.timing.totalSteps(), 0.0, course.start.state(), course.vehicle.params);
+    start.z = problem.pack(astarGuess(course));
+  }
+};
+
+TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
+  CourseProblem f("default");
+  const MultipleShootingProblem& p = f.problem;
+  const PrimalDual& start = f.start;
   RiccatiSolver solver;
   const SolveResult cold = solver.solveOcp(p, start, SolveRequest{200, false});
   ASSERT_TRUE(cold.converged());
@@ -111,11 +121,9 @@ TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
 // A solve hands its final barrier parameter on, and a warm start resumes there: far above
 // warm_mu_init after a capped solve, at warm_mu_init or a little above after a converged one.
 TEST(RiccatiSolver, AWarmStartFromACappedSolveResumesAtItsBarrierParameter) {
-  const Course c = bundledCourse("narrow10");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual start;
-  start.z = p.pack(astarGuess(c));
+  CourseProblem f("narrow10");
+  const MultipleShootingProblem& p = f.problem;
+  const PrimalDual& start = f.start;
   RiccatiSolver solver;
   const SolveResult capped = solver.solveOcp(p, start, SolveRequest{10, false});
   ASSERT_EQ(capped.status, SolveStatus::kIterationCap);

@@ -26,8 +26,6 @@ class OrientedBox {
   /// Distance from p to the nearest face, positive inside, negative outside [m]. For a point
   /// outside, the value is minus the distance by which it exceeds the farthest-violated face.
   double signedDistance(const Eigen::Vector3d& p) const;
-  /// signedDistance of a point given by its horizontal offset l = local(p) and its NED z.
-  double signedDistance(const Eigen::Vector2d& l, double z) const;
   /// Index 0..5 of the face nearest to p (2a: −axis a, 2a+1: +axis a).
   int nearestFace(const Eigen::Vector3d& p) const;
   bool contains(const Eigen::Vector3d& p, double margin = 0.0) const {
