@@ -15,6 +15,7 @@
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_recursion.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
 
 namespace {
@@ -101,6 +102,40 @@ void BM_EkfCycle(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EkfCycle)->Arg(0)->Arg(1)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
+// One Riccati factorisation and solve (riccatiSolve) of N random positive definite stages:
+// the Newton step of every interior-point iteration and of every QP iteration.
+void BM_RiccatiRecursion(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  std::mt19937 rng(1);
+  std::normal_distribution<double> G(0.0, 1.0);
+  auto fill = [&](auto& M) {
+    for (int i = 0; i < M.rows(); ++i)
+      for (int j = 0; j < M.cols(); ++j) M(i, j) = G(rng);
+  };
+  std::vector<RiccatiStage> st(N + 1);
+  for (RiccatiStage& s : st) {
+    StageMatrix L;
+    fill(L);
+    s.H = 0.2 * L * L.transpose() + StageMatrix::Identity();
+    fill(s.g);
+    fill(s.J);
+    s.J *= 0.5;
+    s.J.leftCols<kNx>() += Eigen::Matrix<double, kNx, kNx>::Identity();
+    fill(s.b);
+  }
+  const State dx0 = State::Constant(0.1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(riccatiSolve(st, N, dx0, 0.0));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_RiccatiRecursion)
+    ->Apply(stats)
+    ->Arg(25)
+    ->Arg(100)
+    ->Arg(200)
+    ->Unit(benchmark::kMicrosecond);
 
 // A problem on the default course with N intervals and K obstacles (copies of the course's,
 // shifted along x so that they all constrain), at the A* guess.

@@ -5,6 +5,31 @@
 namespace quadnav {
 
 namespace {
+using MatV = Eigen::Matrix<double, kNv, kNv>;
+
+// X ← L⁻¹ X and X ← L⁻ᵀ X for the Cholesky factor L of R̄_k, written out: Eigen's solve() sends
+// a matrix right-hand side through its blocked TRSM kernel, slow at these sizes.
+template <int C>
+void forwardSubstitute(const MatV& L, Eigen::Matrix<double, kNv, C>& X) {
+  for (int i = 0; i < kNv; ++i) {
+    for (int j = 0; j < i; ++j) X.row(i) -= L(i, j) * X.row(j);
+    X.row(i) /= L(i, i);
+  }
+}
+template <int C>
+void backSubstituteTransposed(const MatV& L, Eigen::Matrix<double, kNv, C>& X) {
+  for (int i = kNv - 1; i >= 0; --i) {
+    for (int j = i + 1; j < kNv; ++j) X.row(i) -= L(j, i) * X.row(j);
+    X.row(i) /= L(i, i);
+  }
+}
+// R̄⁻¹ r with R̄ = L Lᵀ.
+Eigen::Matrix<double, kNv, 1> cholSolve(const MatV& L, Eigen::Matrix<double, kNv, 1> r) {
+  forwardSubstitute(L, r);
+  backSubstituteTransposed(L, r);
+  return r;
+}
+
 // Δv_k = K_k Δx_k + d_k, Δx_{k+1} = A_k Δx_k + B_k Δv_k + b_k, λ_k = P_k Δx_k + p_k.
 void forwardSweep(std::vector<RiccatiStage>& st, int N, const State& dx0) {
   State dx = dx0;
@@ -27,7 +52,6 @@ void forwardSweep(std::vector<RiccatiStage>& st, int N, const State& dx0) {
 int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta) {
   using MatX = Eigen::Matrix<double, kNx, kNx>;
   using MatVX = Eigen::Matrix<double, kNv, kNx>;
-  using MatV = Eigen::Matrix<double, kNv, kNv>;
   // Backward sweep: V_k(Δx) = ½ Δxᵀ P_k Δx + p_kᵀ Δx.
   RiccatiStage& last = st[N];
   last.P = last.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
@@ -51,10 +75,16 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     const State v = n.P * s.b + n.p;
     s.llt.compute(Rb);
     if (s.llt.info() != Eigen::Success) return k;
-    s.K = -s.llt.solve(Sb);
-    s.d = -s.llt.solve(s.g.tail<kNv>() + B.transpose() * v);
+    // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y.
+    const MatV L = s.llt.matrixL();
+    MatVX Y = Sb;
+    forwardSubstitute(L, Y);
+    s.K = Y;
+    backSubstituteTransposed(L, s.K);
+    s.K = -s.K;
+    s.d = -cholSolve(L, s.g.tail<kNv>() + B.transpose() * v);
     s.P = Qb;
-    s.P.noalias() += Sb.transpose().lazyProduct(s.K);
+    s.P.noalias() -= Y.transpose().lazyProduct(Y);
     s.P = 0.5 * (s.P + s.P.transpose()).eval();
     s.p = s.g.head<kNx>() + A.transpose() * v + Sb.transpose() * s.d;
   }
@@ -73,7 +103,7 @@ void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0) {
     const auto B = s.J.rightCols<kNv>();
     const State v = n.P * s.b + n.p;
     const Eigen::Matrix<double, kNv, 1> rv = s.g.tail<kNv>() + B.transpose() * v;
-    s.d = -s.llt.solve(rv);
+    s.d = -cholSolve(s.llt.matrixL(), rv);
     s.p = s.g.head<kNx>() + A.transpose() * v + s.K.transpose() * rv;
   }
   forwardSweep(st, N, dx0);
