@@ -40,6 +40,7 @@ QpOptions qpOptions(const SqpOptions& o, bool warm) {
   q.tol = std::min(o.qp_tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
   q.max_iterations = o.qp_max_iterations;
   q.warm = warm;
+  q.warm_floor = o.qp_warm_floor;
   return q;
 }
 
@@ -63,13 +64,14 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   if (key == "dual_inf_tol") return number(o.dual_inf_tol);
   if (key == "compl_inf_tol") return number(o.compl_inf_tol);
   if (key == "qp_tol") return number(o.qp_tol);
+  if (key == "qp_warm_floor") return number(o.qp_warm_floor);
   if (key == "qp_max_iter") {
     o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
     return;
   }
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                              "qp_max_iter, rti_feedback)");
+                              "qp_max_iter, qp_warm_floor, rti_feedback)");
 }
 
 struct SqpSolver::Workspace {

@@ -165,6 +165,26 @@ TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
   EXPECT_TRUE(q.verdict.success);
 }
 
+// RTI's warm QPs start their slacks and multipliers at least qp_warm_floor inside the orthant:
+// at 1e-4 the steps of a QP whose linearisation had moved were blocked at the boundary.
+TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
+  const Course c = bundledCourse("flyover");
+  const Trajectory g = astarGuess(c);
+  auto qpIterations = [&](double floor) {
+    SqpOptions o;
+    o.hessian = HessianApproximation::kGaussNewton;  // as `fly --solver rti`
+    o.qp_warm_floor = floor;
+    RtiSolver rti(o);
+    const FlightResult r = flyClosedLoop(c, perturbed(c, 1), g, ClosedLoopOptions{}, rti);
+    EXPECT_TRUE(r.verdict.success) << floor;
+    int sum = 0;
+    for (std::size_t k = 1; k < r.steps.size(); ++k) sum += r.steps[k].qp_iterations;
+    return sum;
+  };
+  const int tiny = qpIterations(1e-4), standard = qpIterations(SqpOptions{}.qp_warm_floor);
+  EXPECT_LT(standard, 0.6 * tiny) << standard << " against " << tiny;
+}
+
 TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {
   const Course c = bundledCourse("narrow10");
   RiccatiSolver s1, s2;

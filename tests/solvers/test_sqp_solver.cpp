@@ -117,11 +117,13 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   setSqpOption(o, "qp_tol=1e-6");
   setSqpOption(o, "qp_max_iter=12");
   setSqpOption(o, "rti_feedback=qp");
+  setSqpOption(o, "qp_warm_floor=0.01");
   EXPECT_EQ(o.qp_tol, 1e-6);
+  EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
   for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
-                          "rti_feedback=both", "nonsense=1"})
+                          "rti_feedback=both", "qp_warm_floor=0", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 
