@@ -133,6 +133,7 @@ void StageQpSolver::reserve(int N, int rows) {
     in_.resize(N + 1);
     kkt_.resize(N + 1);
     rd_.resize(N + 1);
+    hg_.resize(N + 1);
     for (Ineq& q : in_) {
       for (Eigen::VectorXd* v : {&q.t, &q.z, &q.dt, &q.dz, &q.dt_aff, &q.dz_aff, &q.e, &q.rp})
         v->setZero(n);
@@ -172,8 +173,9 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
     const QpStage& s = st[k];
     Ineq& q = in_[k];
     StageVector& rd = rd_[k];
-    rd.noalias() = s.H * s.dw;
-    rd += s.g;
+    hg_[k].noalias() = s.H * s.dw;
+    hg_[k] += s.g;
+    rd = hg_[k];
     rd.head<kNx>() -= s.lambda;
     if (k < N) {
       rd.noalias() += s.J.transpose() * st[k + 1].lambda;
@@ -196,30 +198,33 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
 }
 
 // The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ and
-// q = H Δw + g + Σ a [(z/t) r_p + (Δt_a Δz_a − σμ)/t] (the corrector term only with `corrector`).
+// q = H Δw + g + Σ a [(z/t) r_p + (Δt_a Δz_a − σμ)/t] (H Δw + g as residuals() left it). The
+// corrector (`corrector`) adds its term to q and keeps H̃, J and b of the predictor's
+// condensing: its solve reuses the factorisation.
 void StageQpSolver::condense(const std::vector<QpStage>& st, int N, double sigma_mu,
                              bool corrector) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
     const Ineq& q = in_[k];
     RiccatiStage& r = kkt_[k];
-    r.H = s.H;
-    r.g.noalias() = s.H * s.dw;
-    r.g += s.g;
+    if (!corrector) r.H = s.H;
+    r.g = hg_[k];
     for (const int i : q.act) {
       const double sig = q.z[i] / q.t[i];
       double c = sig * q.rp[i] - sigma_mu / q.t[i];
       if (corrector) c += q.dt_aff[i] * q.dz_aff[i] / q.t[i];
       addA(s, q.nz, i, c, r.g);
-      addOuter(s, q.nz, i, sig, r.H);
+      if (!corrector) addOuter(s, q.nz, i, sig, r.H);
     }
     for (int i = 0; i < kNw; ++i)
       if (!moves(s, k, i)) {
+        r.g[i] = 0.0;
+        if (corrector) continue;
         r.H.row(i).setZero();
         r.H.col(i).setZero();
         r.H(i, i) = 1.0;
-        r.g[i] = 0.0;
       }
+    if (corrector) continue;
     if (k < N) {
       r.J = s.J;
       r.b.noalias() = s.J * s.dw;

@@ -88,6 +88,7 @@ class StageQpSolver {
   std::vector<Ineq> in_;
   std::vector<RiccatiStage> kkt_;
   std::vector<StageVector> rd_;  // stationarity residual per stage
+  std::vector<StageVector> hg_;  // H Δw + g per stage, at the Δw of the last residuals()
   double compl_ = 0.0;           // the largest t_i z_i
   int rows_ = 0;
 };
