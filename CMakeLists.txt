@@ -18,6 +18,8 @@ set(QUADNAV_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined (make test-sanitize)")
 option(QUADNAV_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; make fuzz)" OFF)
 option(QUADNAV_BUILD_PYTHON "Build the Python module (pybind11 and numpy from Debian)" ON)
+option(QUADNAV_NATIVE
+       "Compile for this machine's processor (-march=native); the package's users get the flag" OFF)
 
 if(QUADNAV_SANITIZE)
   # Every finding is fatal: UBSan does not recover, so a test cannot pass over undefined behaviour.
@@ -32,6 +34,12 @@ find_package(CLI11 REQUIRED)
 
 # -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
 set(QUADNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Wno-restrict)
+if(QUADNAV_NATIVE)
+  # GCC 12 warns of uninitialised values inside its own AVX-512 intrinsics as Eigen calls them
+  # (a false positive of its headers, not of this code; the portable builds — sanitizers, fuzz —
+  # keep both warnings).
+  list(APPEND QUADNAV_WARNINGS -Wno-uninitialized -Wno-maybe-uninitialized)
+endif()
 
 if(QUADNAV_FUZZ)
   add_subdirectory(fuzz)
@@ -88,6 +96,13 @@ target_include_directories(quadnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURC
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(quadnav_core PRIVATE ${QUADNAV_WARNINGS})
+if(QUADNAV_NATIVE)
+  # Eigen's fixed-size types are aligned for the widest vectors the compiler may use (16 bytes
+  # with SSE2, 64 with AVX-512): code that shares them must be compiled alike, so the flag is
+  # PUBLIC, exported with the CMake targets and written into the pkg-config files' Cflags.
+  target_compile_options(quadnav_core PUBLIC -march=native)
+  set(QUADNAV_PC_CFLAGS " -march=native")
+endif()
 set_target_properties(quadnav_core PROPERTIES EXPORT_NAME quadnav)
 add_library(quadnav::quadnav ALIAS quadnav_core)
 
@@ -173,6 +188,11 @@ if(QUADNAV_BUILD_PYTHON)
     pybind11_add_module(quadnav_python python/quadnav_module.cpp)
     target_link_libraries(quadnav_python PRIVATE quadnav_core quadnav_ipopt)
     target_compile_options(quadnav_python PRIVATE ${QUADNAV_WARNINGS})
+    if(QUADNAV_NATIVE)
+      # pybind11 links the module with -flto: the link step compiles again and warns again of
+      # the AVX-512 intrinsics' uninitialised values (see QUADNAV_WARNINGS).
+      target_link_options(quadnav_python PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
+    endif()
     set_target_properties(quadnav_python PROPERTIES OUTPUT_NAME quadnav
                           LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
     install(TARGETS quadnav_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)

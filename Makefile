@@ -7,6 +7,9 @@ FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 
 PREFIX ?= /usr/local
+# ON: compiled for this machine's processor (-march=native, QUADNAV_NATIVE); NATIVE=OFF for a
+# portable build, e.g. a package or a container built on another machine.
+NATIVE ?= ON
 
 .PHONY: run test test-sanitize test-slurm fuzz setup setup-browser setup-fuzz setup-slurm build bench install clean
 
@@ -50,11 +53,12 @@ test-slurm: setup-slurm build
 	scripts/slurm_test.sh $(BUILD)/quadnav
 
 build: setup
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_NATIVE=$(NATIVE)
 	cmake --build $(BUILD) -j$(JOBS)
 
 bench: setup
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_BUILD_BENCH=ON
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DQUADNAV_BUILD_BENCH=ON \
+	  -DQUADNAV_NATIVE=$(NATIVE)
 	cmake --build $(BUILD) -j$(JOBS)
 	scripts/benchmarks.sh $(BUILD)
 

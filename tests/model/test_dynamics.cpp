@@ -186,7 +186,10 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
     const State Fref = discreteStepJacobian(x, u, th, 0.1, Jref);
     discreteStepLagrangianHessian(x, u, th, 0.1, lambda, Href);
     EXPECT_EQ(F, Fref);  // the same arithmetic as rk4Step
-    EXPECT_EQ(F, (discreteStep<double, double>(x, u, th, 0.1)));
+    // The plain double step is the same function; built with -march=native (QUADNAV_NATIVE),
+    // Eigen sums its products in wider packets, so it may differ in the last bits.
+    const State Fd = discreteStep<double, double>(x, u, th, 0.1);
+    EXPECT_LT((F - Fd).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + Fd.cwiseAbs().maxCoeff()));
     EXPECT_LT((J - Jref).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + Jref.cwiseAbs().maxCoeff()));
     EXPECT_LT((H - Href).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + Href.cwiseAbs().maxCoeff()))
         << "trial " << trial << "\n"
