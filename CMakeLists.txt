@@ -38,7 +38,8 @@ if(QUADNAV_NATIVE)
   # GCC 12 warns of uninitialised values inside its own AVX-512 intrinsics as Eigen calls them
   # (a false positive of its headers, not of this code; the portable builds — sanitizers, fuzz —
   # keep both warnings).
-  list(APPEND QUADNAV_WARNINGS -Wno-uninitialized -Wno-maybe-uninitialized)
+  set(QUADNAV_NO_INTRINSICS_WARNINGS -Wno-uninitialized -Wno-maybe-uninitialized)
+  list(APPEND QUADNAV_WARNINGS ${QUADNAV_NO_INTRINSICS_WARNINGS})
 endif()
 
 if(QUADNAV_FUZZ)
@@ -191,7 +192,7 @@ if(QUADNAV_BUILD_PYTHON)
     if(QUADNAV_NATIVE)
       # pybind11 links the module with -flto: the link step compiles again and warns again of
       # the AVX-512 intrinsics' uninitialised values (see QUADNAV_WARNINGS).
-      target_link_options(quadnav_python PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
+      target_link_options(quadnav_python PRIVATE ${QUADNAV_NO_INTRINSICS_WARNINGS})
     endif()
     set_target_properties(quadnav_python PROPERTIES OUTPUT_NAME quadnav
                           LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)

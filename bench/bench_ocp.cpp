@@ -15,8 +15,8 @@
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
-#include "quadnav/solvers/riccati_recursion.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "tests/random_riccati_qp.hpp"
 
 namespace {
 
@@ -106,27 +106,9 @@ BENCHMARK(BM_EkfCycle)->Arg(0)->Arg(1)->Apply(stats)->Unit(benchmark::kMicroseco
 // One Riccati factorisation and solve (riccatiSolve) of N random positive definite stages:
 // the Newton step of every interior-point iteration and of every QP iteration.
 void BM_RiccatiRecursion(benchmark::State& state) {
-  const int N = static_cast<int>(state.range(0));
-  std::mt19937 rng(1);
-  std::normal_distribution<double> G(0.0, 1.0);
-  auto fill = [&](auto& M) {
-    for (int i = 0; i < M.rows(); ++i)
-      for (int j = 0; j < M.cols(); ++j) M(i, j) = G(rng);
-  };
-  std::vector<RiccatiStage> st(N + 1);
-  for (RiccatiStage& s : st) {
-    StageMatrix L;
-    fill(L);
-    s.H = 0.2 * L * L.transpose() + StageMatrix::Identity();
-    fill(s.g);
-    fill(s.J);
-    s.J *= 0.5;
-    s.J.leftCols<kNx>() += Eigen::Matrix<double, kNx, kNx>::Identity();
-    fill(s.b);
-  }
-  const State dx0 = State::Constant(0.1);
+  test_problems::RandomQp qp(static_cast<int>(state.range(0)), 1, 1.0);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(riccatiSolve(st, N, dx0, 0.0));
+    benchmark::DoNotOptimize(riccatiSolve(qp.st, qp.N, qp.dx0, 0.0));
     benchmark::ClobberMemory();
   }
 }

@@ -197,39 +197,45 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
   return worst;
 }
 
-// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ and
-// q = H Δw + g + Σ a [(z/t) r_p + (Δt_a Δz_a − σμ)/t] (H Δw + g as residuals() left it). The
-// corrector (`corrector`) adds its term to q and keeps H̃, J and b of the predictor's
-// condensing: its solve reuses the factorisation.
-void StageQpSolver::condense(const std::vector<QpStage>& st, int N, double sigma_mu,
-                             bool corrector) {
+// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ (with J and b), once per
+// iteration; the predictor's and the corrector's solves share its factorisation.
+void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
     const Ineq& q = in_[k];
     RiccatiStage& r = kkt_[k];
-    if (!corrector) r.H = s.H;
-    r.g = hg_[k];
-    for (const int i : q.act) {
-      const double sig = q.z[i] / q.t[i];
-      double c = sig * q.rp[i] - sigma_mu / q.t[i];
-      if (corrector) c += q.dt_aff[i] * q.dz_aff[i] / q.t[i];
-      addA(s, q.nz, i, c, r.g);
-      if (!corrector) addOuter(s, q.nz, i, sig, r.H);
-    }
+    r.H = s.H;
+    for (const int i : q.act) addOuter(s, q.nz, i, q.z[i] / q.t[i], r.H);
     for (int i = 0; i < kNw; ++i)
       if (!moves(s, k, i)) {
-        r.g[i] = 0.0;
-        if (corrector) continue;
         r.H.row(i).setZero();
         r.H.col(i).setZero();
         r.H(i, i) = 1.0;
       }
-    if (corrector) continue;
     if (k < N) {
       r.J = s.J;
       r.b.noalias() = s.J * s.dw;
       r.b += s.b - st[k + 1].dw.head<kNx>();
     }
+  }
+}
+
+// Its gradient q = H Δw + g + Σ a [(z/t) r_p + (Δt_a Δz_a − σμ)/t] (H Δw + g as residuals()
+// left it; the Δt_a Δz_a term only for the corrector).
+void StageQpSolver::condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu,
+                                     bool corrector) {
+  for (int k = 0; k <= N; ++k) {
+    const QpStage& s = st[k];
+    const Ineq& q = in_[k];
+    RiccatiStage& r = kkt_[k];
+    r.g = hg_[k];
+    for (const int i : q.act) {
+      double c = q.z[i] / q.t[i] * q.rp[i] - sigma_mu / q.t[i];
+      if (corrector) c += q.dt_aff[i] * q.dz_aff[i] / q.t[i];
+      addA(s, q.nz, i, c, r.g);
+    }
+    for (int i = 0; i < kNw; ++i)
+      if (!moves(s, k, i)) r.g[i] = 0.0;
   }
 }
 
@@ -295,7 +301,8 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     }
     // Predictor (affine scaling): factorise, with a regularisation when a stage's reduced
     // Hessian is not positive definite (the QP is then not strictly convex there).
-    condense(st, N, 0.0, false);
+    condenseHessian(st, N);
+    condenseGradient(st, N, 0.0, false);
     delta = delta < 1e-9 ? 0.0 : delta / 10.0;
     while (riccatiSolve(kkt_, N, State::Zero(), delta) >= 0) {
       delta = delta == 0.0 ? 1e-8 : delta * 10.0;
@@ -321,7 +328,7 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     // below it buys nothing and makes z/t, hence the condensed system, ill-conditioned.
     const double sigma = mu > 0.0 ? std::min(1.0, std::pow(gap / n / mu, 3.0)) : 0.0;
     const double sigma_mu = std::max(sigma * mu, 0.1 * o.tol);
-    condense(st, N, sigma_mu, true);
+    condenseGradient(st, N, sigma_mu, true);
     riccatiResolve(kkt_, N, State::Zero());
     recover(st, N, false, sigma_mu);
     const double alpha = std::min(1.0, kTau * maxStep(N, false));
@@ -353,7 +360,8 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
 bool StageQpSolver::factoriseAtSolution(const std::vector<QpStage>& st, int N) {
   double mu = 0.0;
   residuals(st, N, st[0].dw.head<kNx>(), mu);
-  condense(st, N, 0.0, false);
+  condenseHessian(st, N);
+  condenseGradient(st, N, 0.0, false);
   return riccatiSolve(kkt_, N, State::Zero(), 0.0) < 0;
 }
 

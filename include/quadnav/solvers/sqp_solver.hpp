@@ -27,10 +27,7 @@ struct SqpOptions {
   double compl_inf_tol = 1e-3;    ///< max complementarity at termination
   double qp_tol = 1e-8;           ///< the QP interior point's tolerance
   int qp_max_iterations = 50;     ///< its iteration cap
-  /// RTI: the warm QP's slacks and multipliers start at least this far inside their orthant
-  /// (at 1e-4 the first steps of a QP whose linearisation moved were blocked at the boundary:
-  /// 30–45 QP iterations instead of 8–16)
-  double qp_warm_floor = 0.1;
+  double qp_warm_floor = QpOptions{}.warm_floor;  ///< RTI: QpOptions::warm_floor of its QPs
   /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
   /// regularisation), every stage's block projected onto the positive semidefinite cone;
   /// Gauss–Newton: ∇²f only (convex as it is).

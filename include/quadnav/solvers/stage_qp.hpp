@@ -35,10 +35,13 @@ struct QpStage {
 };
 
 struct QpOptions {
-  double tol = 1e-8;         ///< max residual of stationarity, equalities and every t_i z_i
-  int max_iterations = 50;   ///< interior-point iterations
-  bool warm = false;         ///< start from the multipliers already in the stages (RTI)
-  double warm_floor = 1e-4;  ///< warm multipliers and slacks are raised to at least this
+  double tol = 1e-8;        ///< max residual of stationarity, equalities and every t_i z_i
+  int max_iterations = 50;  ///< interior-point iterations
+  bool warm = false;        ///< start from the multipliers already in the stages (RTI)
+  /// Warm multipliers and slacks are raised to at least this: at 1e-4 the first steps of a QP
+  /// whose linearisation had moved were blocked at the boundary (30–45 iterations instead of
+  /// 8–16 in RTI on the flyover; docs/ocp.md).
+  double warm_floor = 0.1;
 };
 
 enum class QpStatus { kSolved, kIterationCap, kFailure };
@@ -81,7 +84,8 @@ class StageQpSolver {
   };
   int count(const QpStage& s) const { return 2 * kNw + 2 * s.m; }
   void start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o);
-  void condense(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
+  void condenseHessian(const std::vector<QpStage>& st, int N);
+  void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
   void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
   double maxStep(int N, bool affine) const;
   double residuals(const std::vector<QpStage>& st, int N, const State& dx0, double& mu);
