@@ -8,13 +8,6 @@ namespace quadnav {
 
 namespace {
 constexpr double kTau = 0.995;  // fraction to the boundary
-// Inequality i of a stage: lower bounds, upper bounds, lower rows, upper rows, as a_iᵀΔw ≥ e_i.
-enum Kind { kLowerBound, kUpperBound, kLowerRow, kUpperRow };
-Kind kind(int i, int m) {
-  if (i < kNw) return kLowerBound;
-  if (i < 2 * kNw) return kUpperBound;
-  return i < 2 * kNw + m ? kLowerRow : kUpperRow;
-}
 }  // namespace
 
 void StageQpSolver::RowPattern::find(const QpStage& s) {
@@ -26,94 +19,74 @@ void StageQpSolver::RowPattern::find(const QpStage& s) {
 }
 
 namespace {
-using RowPattern = StageQpSolver::RowPattern;
 // Stage 0's state is set by dx0, not by the QP's variables; every other non-free entry is 0.
 bool moves(const QpStage& s, int k, int i) { return s.free[i] || (k == 0 && i < kNx); }
-bool active(const QpStage& s, int i) {
-  const int m = s.m;
-  switch (kind(i, m)) {
-    case kLowerBound:
-      return s.free[i] && std::isfinite(s.lo[i]);
-    case kUpperBound:
-      return s.free[i - kNw] && std::isfinite(s.hi[i - kNw]);
-    case kLowerRow:
-      return std::isfinite(s.rl[i - 2 * kNw]);
-    default:
-      return std::isfinite(s.ru[i - 2 * kNw - m]);
-  }
-}
-// Row r of C over its non-zero columns only (box and obstacle rows touch the position, the
-// thrust row the inputs and the slack).
-double rowDot(const QpStage& s, const RowPattern& nz, int r, const StageVector& v) {
-  double d = 0.0;
-  for (int j = 0; j < nz.count[r]; ++j) d += s.C(r, nz.cols[r][j]) * v[nz.cols[r][j]];
-  return d;
-}
-double aDot(const QpStage& s, const RowPattern& nz, int i, const StageVector& v) {
-  switch (kind(i, s.m)) {
-    case kLowerBound:
-      return v[i];
-    case kUpperBound:
-      return -v[i - kNw];
-    case kLowerRow:
-      return rowDot(s, nz, i - 2 * kNw, v);
-    default:
-      return -rowDot(s, nz, i - 2 * kNw - s.m, v);
-  }
-}
-double rhs(const QpStage& s, int i) {
-  switch (kind(i, s.m)) {
-    case kLowerBound:
-      return s.lo[i];
-    case kUpperBound:
-      return -s.hi[i - kNw];
-    case kLowerRow:
-      return s.rl[i - 2 * kNw];
-    default:
-      return -s.ru[i - 2 * kNw - s.m];
-  }
-}
-// The stage's multiplier of inequality i (zl, zu, yl or yu).
-double& multiplier(QpStage& s, int i) {
-  switch (kind(i, s.m)) {
-    case kLowerBound:
-      return s.zl[i];
-    case kUpperBound:
-      return s.zu[i - kNw];
-    case kLowerRow:
-      return s.yl[i - 2 * kNw];
-    default:
-      return s.yu[i - 2 * kNw - s.m];
-  }
-}
-// v += c·a_i
-void addA(const QpStage& s, const RowPattern& nz, int i, double c, StageVector& v) {
-  const Kind kd = kind(i, s.m);
-  if (kd == kLowerBound) {
-    v[i] += c;
-  } else if (kd == kUpperBound) {
-    v[i - kNw] -= c;
-  } else {
-    const int r = kd == kLowerRow ? i - 2 * kNw : i - 2 * kNw - s.m;
-    const double cc = kd == kLowerRow ? c : -c;
-    for (int j = 0; j < nz.count[r]; ++j) v[nz.cols[r][j]] += cc * s.C(r, nz.cols[r][j]);
-  }
-}
-// H += σ a_i a_iᵀ
-void addOuter(const QpStage& s, const RowPattern& nz, int i, double sigma, StageMatrix& H) {
-  const Kind kd = kind(i, s.m);
-  if (kd == kLowerBound) {
-    H(i, i) += sigma;
-  } else if (kd == kUpperBound) {
-    H(i - kNw, i - kNw) += sigma;
-  } else {
-    const int r = kd == kLowerRow ? i - 2 * kNw : i - 2 * kNw - s.m;
-    const auto& c = nz.cols[r];
-    for (int a = 0; a < nz.count[r]; ++a)
-      for (int b = 0; b < nz.count[r]; ++b) H(c[a], c[b]) += sigma * s.C(r, c[a]) * s.C(r, c[b]);
-  }
+bool onPosition(const StageQpSolver::RowPattern& nz, int r) {
+  return nz.count[r] > 0 && nz.cols[r][nz.count[r] - 1] < 3;
 }
 }  // namespace
+
+// q.av = (a_jᵀv)_j.
+template <class Ineq>
+static void sideValues(const QpStage& s, Ineq& q, const StageVector& v) {
+  for (int j = 0; j < q.nb; ++j) q.av[j] = v[q.var[j]];
+  for (int r = 0; r < q.mg; ++r) {
+    const int i = q.row[r];
+    double d = 0.0;
+    for (int c = 0; c < q.nz.count[i]; ++c) d += s.C(i, q.nz.cols[i][c]) * v[q.nz.cols[i][c]];
+    q.av[q.nb + r] = d;
+  }
+  const auto Cp = q.Cp.topRows(q.mp).array();  // (as array expressions: no gemv call for m×3)
+  q.av.segment(q.nb + q.mg, q.mp) = Cp.col(0) * v[0] + Cp.col(1) * v[1] + Cp.col(2) * v[2];
+}
+
+// v += Σ_j w_j a_j.
+template <class Ineq>
+static void addSides(const QpStage& s, const Ineq& q, const Eigen::ArrayXd& w, StageVector& v) {
+  for (int j = 0; j < q.nb; ++j) v[q.var[j]] += w[j];
+  for (int r = 0; r < q.mg; ++r) {
+    const int i = q.row[r];
+    for (int c = 0; c < q.nz.count[i]; ++c)
+      v[q.nz.cols[i][c]] += w[q.nb + r] * s.C(i, q.nz.cols[i][c]);
+  }
+  const auto Cp = q.Cp.topRows(q.mp).array();
+  const auto wp = w.segment(q.nb + q.mg, q.mp);
+  for (int a = 0; a < 3; ++a) v[a] += (Cp.col(a) * wp).sum();
+}
+
+// H += Σ_j w_j a_j a_jᵀ.
+template <class Ineq>
+static void addOuter(const QpStage& s, const Ineq& q, const Eigen::ArrayXd& w, StageMatrix& H) {
+  for (int j = 0; j < q.nb; ++j) H(q.var[j], q.var[j]) += w[j];
+  for (int r = 0; r < q.mg; ++r) {
+    const int i = q.row[r];
+    const auto& c = q.nz.cols[i];
+    for (int a = 0; a < q.nz.count[i]; ++a)
+      for (int b = 0; b < q.nz.count[i]; ++b)
+        H(c[a], c[b]) += w[q.nb + r] * s.C(i, c[a]) * s.C(i, c[b]);
+  }
+  const auto Cp = q.Cp.topRows(q.mp).array();
+  const auto wp = w.segment(q.nb + q.mg, q.mp);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b <= a; ++b) {
+      const double h = (Cp.col(a) * wp * Cp.col(b)).sum();
+      H(a, b) += h;
+      if (b != a) H(b, a) += h;
+    }
+}
+
+// The stage's multipliers zl, zu, yl, yu from side multipliers (0 where a side is missing).
+template <class Ineq>
+static void scatterMultipliers(const Ineq& q, const Eigen::ArrayXd& zl, const Eigen::ArrayXd& zu,
+                               QpStage& s) {
+  s.zl.setZero();
+  s.zu.setZero();
+  s.yl.head(s.m).setZero();
+  s.yu.head(s.m).setZero();
+  for (int j = 0; j < q.nb; ++j) s.zl[q.var[j]] = zl[j], s.zu[q.var[j]] = zu[j];
+  for (int r = 0; r < q.mg + q.mp; ++r)
+    s.yl[q.row[r]] = zl[q.nb + r], s.yu[q.row[r]] = zu[q.nb + r];
+}
 
 std::string toString(QpStatus s) {
   switch (s) {
@@ -127,7 +100,7 @@ std::string toString(QpStatus s) {
 }
 
 void StageQpSolver::reserve(int N, int rows) {
-  const int n = 2 * kNw + 2 * rows;
+  const int n = kNw + rows;
   if (static_cast<int>(in_.size()) < N + 1 || rows > rows_) {
     rows_ = std::max(rows, rows_);
     in_.resize(N + 1);
@@ -135,9 +108,12 @@ void StageQpSolver::reserve(int N, int rows) {
     rd_.resize(N + 1);
     hg_.resize(N + 1);
     for (Ineq& q : in_) {
-      for (Eigen::VectorXd* v : {&q.t, &q.z, &q.dt, &q.dz, &q.dt_aff, &q.dz_aff, &q.e, &q.rp})
+      for (Eigen::ArrayXd* v : {&q.lon, &q.uon, &q.el,  &q.eu,  &q.tl,  &q.zl,  &q.tu,  &q.zu,
+                                &q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl,
+                                &q.atu, &q.azu, &q.il,  &q.iu,  &q.jl,  &q.ju,  &q.av,  &q.w})
         v->setZero(n);
-      q.act.reserve(n);
+      q.row.reserve(rows_);
+      q.Cp.setZero(rows_, 3);
       q.nz.cols.resize(rows_);
       q.nz.count.resize(rows_);
     }
@@ -149,18 +125,46 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     QpStage& s = st[k];
     Ineq& q = in_[k];
     q.nz.find(s);
-    q.act.clear();
-    for (int i = 0; i < count(s); ++i)
-      if (active(s, i)) q.act.push_back(i);
+    // The sides, and their data gathered in the order bounds, general rows, position rows.
+    q.nb = 0;
+    for (int i = 0; i < kNw; ++i) {
+      if (!s.free[i] || !(std::isfinite(s.lo[i]) || std::isfinite(s.hi[i]))) continue;
+      const int j = q.nb++;
+      q.var[j] = i;
+      q.lon[j] = std::isfinite(s.lo[i]), q.el[j] = q.lon[j] != 0.0 ? s.lo[i] : 0.0;
+      q.uon[j] = std::isfinite(s.hi[i]), q.eu[j] = q.uon[j] != 0.0 ? s.hi[i] : 0.0;
+      q.zl[j] = s.zl[i], q.zu[j] = s.zu[i];
+    }
+    q.row.clear();
+    for (const bool position : {false, true})
+      for (int r = 0; r < s.m; ++r)
+        if ((std::isfinite(s.rl[r]) || std::isfinite(s.ru[r])) && onPosition(q.nz, r) == position)
+          q.row.push_back(r);
+    q.mp = 0;
+    for (const int r : q.row) q.mp += onPosition(q.nz, r);
+    q.mg = static_cast<int>(q.row.size()) - q.mp;
+    for (int r = 0; r < q.mg + q.mp; ++r) {
+      const int i = q.row[r], j = q.nb + r;
+      q.lon[j] = std::isfinite(s.rl[i]), q.el[j] = q.lon[j] != 0.0 ? s.rl[i] : 0.0;
+      q.uon[j] = std::isfinite(s.ru[i]), q.eu[j] = q.uon[j] != 0.0 ? s.ru[i] : 0.0;
+      q.zl[j] = s.yl[i], q.zu[j] = s.yu[i];
+      if (r >= q.mg) q.Cp.row(r - q.mg) = s.C.row(i).head<3>();
+    }
+    const int n = q.size();
+    q.n_sides = static_cast<int>(q.lon.head(n).sum() + q.uon.head(n).sum());
     s.dw.setZero();
     if (k == 0) s.dw.head<kNx>() = dx0;
     if (!o.warm) s.lambda.setZero();
-    for (const int i : q.act) {
-      q.e[i] = rhs(s, i);
-      const double r = aDot(s, q.nz, i, s.dw) - q.e[i];
-      q.t[i] = o.warm ? std::max(r, o.warm_floor) : std::max(r, 1.0);
-      q.z[i] = o.warm ? std::max(multiplier(s, i), o.warm_floor) : 1.0;
-    }
+    sideValues(s, q, s.dw);
+    const double floor = o.warm ? o.warm_floor : 1.0;
+    auto lon = q.lon.head(n), uon = q.uon.head(n);
+    q.tl.head(n) = lon * (q.av.head(n) - q.el.head(n)).max(floor) + (1.0 - lon);
+    q.tu.head(n) = uon * (q.eu.head(n) - q.av.head(n)).max(floor) + (1.0 - uon);
+    q.zl.head(n) = o.warm ? (lon * q.zl.head(n).max(floor)).eval() : lon.eval();
+    q.zu.head(n) = o.warm ? (uon * q.zu.head(n).max(floor)).eval() : uon.eval();
+    for (Eigen::ArrayXd* v :
+         {&q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl, &q.atu, &q.azu})
+      v->head(n).setZero();
   }
 }
 
@@ -168,7 +172,7 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
                                 double& mu) {
   double worst = (st[0].dw.head<kNx>() - dx0).cwiseAbs().maxCoeff();
   double gap = 0.0, worst_pair = 0.0;
-  int n_active = 0;
+  int n_sides = 0;
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
     Ineq& q = in_[k];
@@ -181,18 +185,23 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
       rd.noalias() += s.J.transpose() * st[k + 1].lambda;
       worst = std::max(worst, (s.J * s.dw + s.b - st[k + 1].dw.head<kNx>()).cwiseAbs().maxCoeff());
     }
-    for (const int i : q.act) {
-      addA(s, q.nz, i, -q.z[i], rd);
-      q.rp[i] = aDot(s, q.nz, i, s.dw) - q.e[i] - q.t[i];
-      worst = std::max(worst, std::abs(q.rp[i]));
-      gap += q.t[i] * q.z[i];
-      worst_pair = std::max(worst_pair, q.t[i] * q.z[i]);
+    const int n = q.size();
+    if (n > 0) {
+      sideValues(s, q, s.dw);
+      q.rpl.head(n) = q.lon.head(n) * (q.av.head(n) - q.el.head(n) - q.tl.head(n));
+      q.rpu.head(n) = q.uon.head(n) * (q.eu.head(n) - q.av.head(n) - q.tu.head(n));
+      q.w.head(n) = q.zu.head(n) - q.zl.head(n);
+      addSides(s, q, q.w, rd);
+      worst = std::max({worst, q.rpl.head(n).abs().maxCoeff(), q.rpu.head(n).abs().maxCoeff()});
+      const auto pl = q.tl.head(n) * q.zl.head(n), pu = q.tu.head(n) * q.zu.head(n);
+      gap += pl.sum() + pu.sum();
+      worst_pair = std::max({worst_pair, pl.maxCoeff(), pu.maxCoeff()});
     }
-    n_active += static_cast<int>(q.act.size());
+    n_sides += q.n_sides;
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) worst = std::max(worst, std::abs(rd[i]));
   }
-  mu = n_active > 0 ? gap / n_active : 0.0;
+  mu = n_sides > 0 ? gap / n_sides : 0.0;
   compl_ = worst_pair;
   return worst;
 }
@@ -202,10 +211,16 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
 void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
-    const Ineq& q = in_[k];
+    Ineq& q = in_[k];
     RiccatiStage& r = kkt_[k];
     r.H = s.H;
-    for (const int i : q.act) addOuter(s, q.nz, i, q.z[i] / q.t[i], r.H);
+    const int n = q.size();
+    q.il.head(n) = q.tl.head(n).inverse();
+    q.iu.head(n) = q.tu.head(n).inverse();
+    q.jl.head(n) = q.lon.head(n) / (q.zl.head(n) + (1.0 - q.lon.head(n)));
+    q.ju.head(n) = q.uon.head(n) / (q.zu.head(n) + (1.0 - q.uon.head(n)));
+    q.w.head(n) = q.zl.head(n) * q.il.head(n) + q.zu.head(n) * q.iu.head(n);
+    addOuter(s, q, q.w, r.H);
     for (int i = 0; i < kNw; ++i)
       if (!moves(s, k, i)) {
         r.H.row(i).setZero();
@@ -221,57 +236,68 @@ void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
 }
 
 // Its gradient q = H Δw + g + Σ a [(z/t) r_p + (Δt_a Δz_a − σμ)/t] (H Δw + g as residuals()
-// left it; the Δt_a Δz_a term only for the corrector).
+// left it; the Δt_a Δz_a term only for the corrector). An upper side's a is −a_j.
 void StageQpSolver::condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu,
                                      bool corrector) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
-    const Ineq& q = in_[k];
+    Ineq& q = in_[k];
     RiccatiStage& r = kkt_[k];
     r.g = hg_[k];
-    for (const int i : q.act) {
-      double c = q.z[i] / q.t[i] * q.rp[i] - sigma_mu / q.t[i];
-      if (corrector) c += q.dt_aff[i] * q.dz_aff[i] / q.t[i];
-      addA(s, q.nz, i, c, r.g);
-    }
+    const int n = q.size();
+    const auto il = q.il.head(n), iu = q.iu.head(n);
+    if (corrector)
+      q.w.head(n) = q.lon.head(n) * il *
+                        (q.zl.head(n) * q.rpl.head(n) - sigma_mu + q.atl.head(n) * q.azl.head(n)) -
+                    q.uon.head(n) * iu *
+                        (q.zu.head(n) * q.rpu.head(n) - sigma_mu + q.atu.head(n) * q.azu.head(n));
+    else
+      q.w.head(n) = q.lon.head(n) * il * (q.zl.head(n) * q.rpl.head(n) - sigma_mu) -
+                    q.uon.head(n) * iu * (q.zu.head(n) * q.rpu.head(n) - sigma_mu);
+    addSides(s, q, q.w, r.g);
     for (int i = 0; i < kNw; ++i)
       if (!moves(s, k, i)) r.g[i] = 0.0;
   }
 }
 
-// Δt = aᵀΔw + r_p and Δz = −(t z + corr − σμ)/t − (z/t) Δt: the affine step into
-// (dt_aff, dz_aff), the corrected one (corr = Δt_a Δz_a) into (dt, dz).
+// Δt = ±aᵀΔw + r_p and Δz = −(t z + corr − σμ)/t − (z/t) Δt: the affine step into
+// (at, az), the corrected one (corr = Δt_a Δz_a) into (dt, dz).
 void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu) {
   for (int k = 0; k <= N; ++k) {
-    const QpStage& s = st[k];
     Ineq& q = in_[k];
-    for (const int i : q.act) {
-      const double dt = aDot(s, q.nz, i, kkt_[k].dw) + q.rp[i];
-      if (affine) {
-        q.dt_aff[i] = dt;
-        q.dz_aff[i] = q.z[i] * (-1.0 - dt / q.t[i]);
-      } else {
-        q.dt[i] = dt;
-        q.dz[i] = -(q.t[i] * q.z[i] + q.dt_aff[i] * q.dz_aff[i] - sigma_mu) / q.t[i] -
-                  q.z[i] / q.t[i] * dt;
-      }
+    const int n = q.size();
+    if (n == 0) continue;
+    sideValues(st[k], q, kkt_[k].dw);
+    const auto lon = q.lon.head(n), uon = q.uon.head(n), av = q.av.head(n);
+    const auto il = q.il.head(n), zl = q.zl.head(n), iu = q.iu.head(n), zu = q.zu.head(n);
+    auto dtl = (affine ? q.atl : q.dtl).head(n), dtu = (affine ? q.atu : q.dtu).head(n);
+    dtl = lon * (av + q.rpl.head(n));
+    dtu = uon * (q.rpu.head(n) - av);
+    if (affine) {
+      q.azl.head(n) = -zl - zl * il * dtl;
+      q.azu.head(n) = -zu - zu * iu * dtu;
+    } else {
+      q.dzl.head(n) = lon * il * (sigma_mu - q.atl.head(n) * q.azl.head(n)) - zl - zl * il * dtl;
+      q.dzu.head(n) = uon * iu * (sigma_mu - q.atu.head(n) * q.azu.head(n)) - zu - zu * iu * dtu;
     }
   }
 }
 
-// The largest α keeping t + αΔt ≥ 0 and z + αΔz ≥ 0 (may exceed 1).
+// The largest α keeping t + αΔt ≥ 0 and z + αΔz ≥ 0 (may exceed 1): 1 / max(−Δt/t, −Δz/z),
+// with the inverses condenseHessian() formed (1/z = 0 where a side is missing).
 double StageQpSolver::maxStep(int N, bool affine) const {
-  double a = std::numeric_limits<double>::infinity();
+  double r = 0.0;
   for (int k = 0; k <= N; ++k) {
     const Ineq& q = in_[k];
-    for (const int i : q.act) {
-      const double dt = affine ? q.dt_aff[i] : q.dt[i];
-      const double dz = affine ? q.dz_aff[i] : q.dz[i];
-      if (dt < 0.0) a = std::min(a, -q.t[i] / dt);
-      if (dz < 0.0) a = std::min(a, -q.z[i] / dz);
-    }
+    const int n = q.size();
+    if (n == 0) continue;
+    const Eigen::ArrayXd &dtl = affine ? q.atl : q.dtl, &dzl = affine ? q.azl : q.dzl;
+    const Eigen::ArrayXd &dtu = affine ? q.atu : q.dtu, &dzu = affine ? q.azu : q.dzu;
+    r = std::max(
+        {r, (-dtl.head(n) * q.il.head(n)).maxCoeff(), (-dzl.head(n) * q.jl.head(n)).maxCoeff(),
+         (-dtu.head(n) * q.iu.head(n)).maxCoeff(), (-dzu.head(n) * q.ju.head(n)).maxCoeff()});
   }
-  return a;
+  return r > 0.0 ? 1.0 / r : std::numeric_limits<double>::infinity();
 }
 
 QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
@@ -320,9 +346,11 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     int n = 0;
     for (int k = 0; k <= N; ++k) {
       const Ineq& q = in_[k];
-      for (const int i : q.act)
-        gap += (q.t[i] + a_aff * q.dt_aff[i]) * (q.z[i] + a_aff * q.dz_aff[i]);
-      n += static_cast<int>(q.act.size());
+      const int m = q.size();
+      gap += ((q.tl.head(m) + a_aff * q.atl.head(m)) * (q.zl.head(m) + a_aff * q.azl.head(m)) +
+              (q.tu.head(m) + a_aff * q.atu.head(m)) * (q.zu.head(m) + a_aff * q.azu.head(m)))
+                 .sum();
+      n += q.n_sides;
     }
     // The centring target never drops below a tenth of the tolerance: complementarity far
     // below it buys nothing and makes z/t, hence the condensed system, ill-conditioned.
@@ -338,22 +366,14 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
       for (int i = 0; i < kNw; ++i)
         if (moves(s, k, i)) s.dw[i] += alpha * kkt_[k].dw[i];
       s.lambda += alpha * (kkt_[k].lambda - s.lambda);
-      for (const int i : q.act) {
-        q.t[i] += alpha * q.dt[i];
-        q.z[i] += alpha * q.dz[i];
-      }
+      const int m = q.size();
+      q.tl.head(m) += alpha * q.dtl.head(m);
+      q.zl.head(m) += alpha * q.dzl.head(m);
+      q.tu.head(m) += alpha * q.dtu.head(m);
+      q.zu.head(m) += alpha * q.dzu.head(m);
     }
   }
-  // Multipliers out, by kind.
-  for (int k = 0; k <= N; ++k) {
-    QpStage& s = st[k];
-    const Ineq& q = in_[k];
-    s.zl.setZero();
-    s.zu.setZero();
-    s.yl.head(s.m).setZero();
-    s.yu.head(s.m).setZero();
-    for (const int i : q.act) multiplier(s, i) = q.z[i];
-  }
+  for (int k = 0; k <= N; ++k) scatterMultipliers(in_[k], in_[k].zl, in_[k].zu, st[k]);
   return out;
 }
 
@@ -373,16 +393,16 @@ void StageQpSolver::sensitivity(std::vector<QpStage>& st, int N, const State& dx
   riccatiResolve(kkt_, N, dx0);
   for (int k = 0; k <= N; ++k) {
     QpStage& s = st[k];
-    const Ineq& q = in_[k];
+    Ineq& q = in_[k];
     const StageVector& d = kkt_[k].dw;
     for (int i = 0; i < kNw; ++i)
       if (moves(s, k, i)) s.dw[i] += d[i];
     s.lambda += kkt_[k].lambda;
-    for (const int i : q.act) {
-      const double dz = -q.z[i] / q.t[i] * aDot(s, q.nz, i, d);
-      double& m = multiplier(s, i);
-      m = std::max(0.0, m + dz);
-    }
+    const int n = q.size();
+    sideValues(s, q, d);
+    q.dzl.head(n) = (q.zl.head(n) - q.zl.head(n) / q.tl.head(n) * q.av.head(n)).max(0.0);
+    q.dzu.head(n) = (q.zu.head(n) + q.zu.head(n) / q.tu.head(n) * q.av.head(n)).max(0.0);
+    scatterMultipliers(q, q.dzl, q.dzu, s);
   }
 }
 

@@ -15,9 +15,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // holds with room at a random point w̄ that satisfies the dynamics from dx0): random Hessians,
 // dynamics, bounds on the inputs and the slack and on one state, two rows per stage (one of
 // them two-sided), a gradient large enough that some inequalities are active. Stage N's
-// controls are not variables.
+// controls are not variables. `position_rows` more rows act on the position Δw[0..2] alone, as
+// the box and obstacle rows do (the first two-sided, the others lower bounds).
 std::vector<QpStage> randomQp(int N, std::uint64_t seed, int rows = 2,
-                              const State& dx0 = State::Zero()) {
+                              const State& dx0 = State::Zero(), int position_rows = 0) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(-0.1, 0.2);
@@ -43,17 +44,21 @@ std::vector<QpStage> randomQp(int N, std::uint64_t seed, int rows = 2,
     for (int i = kNx; i < kNw; ++i)
       if (s.free[i]) s.lo[i] = -0.2, s.hi[i] = 0.3;
     if (k > 0) s.lo[0] = bar[k][0] - 0.3;  // a state bound
-    s.m = rows;
-    s.C = RowJacobian::Zero(rows + 1, kNw);  // one row more than used, as the workspaces have
-    s.rl.setConstant(rows + 1, -kInf);
-    s.ru.setConstant(rows + 1, kInf);
-    s.yl.setZero(rows + 1);
-    s.yu.setZero(rows + 1);
+    s.m = rows + position_rows;
+    s.C = RowJacobian::Zero(s.m + 1, kNw);  // one row more than used, as the workspaces have
+    s.rl.setConstant(s.m + 1, -kInf);
+    s.ru.setConstant(s.m + 1, kInf);
+    s.yl.setZero(s.m + 1);
+    s.yu.setZero(s.m + 1);
     for (int r = 0; r < rows; ++r)
       for (int j : {0, 1, 2, kNx + r}) s.C(r, j) = n(rng);
+    for (int r = rows; r < s.m; ++r)
+      for (int j : {0, 1, 2}) s.C(r, j) = n(rng);
     const Eigen::VectorXd c = s.C * bar[k];
     if (rows > 0) s.rl[0] = c[0] - 0.1, s.ru[0] = c[0] + 0.1;
     if (rows > 1) s.rl[1] = c[1] - 0.05;
+    for (int r = rows; r < s.m; ++r) s.rl[r] = c[r] - 0.02;
+    if (position_rows > 0) s.ru[rows] = c[rows] + 0.02;
   }
   return st;
 }
@@ -118,6 +123,29 @@ TEST_P(StageQpRandom, SolutionSatisfiesTheKktConditionsWithActiveInequalities) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Horizons, StageQpRandom, ::testing::Values(1, 3, 12));
+
+// Rows on the position alone (the box and the obstacles) go through the solver's dense m×3
+// block, the others through their sparsity pattern: both, mixed in one stage, solve the QP.
+TEST_P(StageQpRandom, RowsOnThePositionAloneSolveAsAnyRow) {
+  const int N = GetParam();
+  double position_multiplier = 0.0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const State dx0 = State::Constant(0.2);
+    std::vector<QpStage> st = randomQp(N, seed, 2, dx0, 4);
+    StageQpSolver solver;
+    const QpResult r = solver.solve(st, N, dx0, QpOptions{});
+    ASSERT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
+    const Kkt e = kkt(st, N, dx0);
+    EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
+    EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+    for (const QpStage& s : st)
+      position_multiplier = std::max(
+          {position_multiplier, s.yl.segment(2, 4).maxCoeff(), s.yu.segment(2, 4).maxCoeff()});
+  }
+  EXPECT_GT(position_multiplier, 1e-2) << "no row on the position is active";
+}
 
 TEST(StageQp, WithoutInequalitiesItIsTheRiccatiSolve) {
   const int N = 6;

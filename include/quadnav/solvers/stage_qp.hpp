@@ -77,12 +77,24 @@ class StageQpSolver {
   };
 
  private:
-  struct Ineq {  // one stage's inequalities a_iᵀΔw ≥ e_i: bounds (lower, upper), then rows
-    Eigen::VectorXd t, z, dt, dz, dt_aff, dz_aff, e, rp;
-    std::vector<int> act;  // the indices that exist (finite bound, free variable)
-    RowPattern nz;
+  // One stage's inequalities as sides of a_jᵀΔw: the bounded variables first (a_j a unit
+  // vector), then the general rows, then the rows on the position alone (a dense m×3 block:
+  // the box and obstacle rows). Each side is a lower (a_jᵀΔw − t_l = e_l) and an upper
+  // (e_u − a_jᵀΔw − t_u = 0) one; a side that does not exist has on = 0, t = 1, z = 0 and
+  // every residual and step 0, so one vectorised expression serves all of them.
+  struct Ineq {
+    int nb = 0, mg = 0, mp = 0;                   // bounded variables, general rows, position rows
+    int n_sides = 0;                              // the sides that exist
+    std::array<int, kNw> var{};                   // bounded variable j -> its index in Δw
+    std::vector<int> row;                         // general then position rows -> the stage's row
+    Eigen::Matrix<double, Eigen::Dynamic, 3> Cp;  // the position rows' C on p
+    RowPattern nz;                                // of the stage's rows
+    Eigen::ArrayXd lon, uon, el, eu, tl, zl, tu, zu, rpl, rpu;
+    Eigen::ArrayXd dtl, dzl, dtu, dzu, atl, azl, atu, azu;  // step, affine step
+    Eigen::ArrayXd il, iu, jl, ju;  // 1/t and 1/z (0 where missing), formed once per iteration
+    Eigen::ArrayXd av, w;           // a_jᵀv, side weights (scratch)
+    int size() const { return nb + mg + mp; }
   };
-  int count(const QpStage& s) const { return 2 * kNw + 2 * s.m; }
   void start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o);
   void condenseHessian(const std::vector<QpStage>& st, int N);
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
