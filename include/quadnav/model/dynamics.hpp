@@ -10,36 +10,61 @@ namespace quadnav {
 // assembles them. The blocks exist so that second derivatives can be taken block by block
 // (discreteStepDerivatives), not to be called on their own.
 
-/// Euler-angle rates [φ̇, θ̇, ψ̇] of the ZYX angles from the body rates (spec/model.md).
+/// The trigonometric values of the ZYX angles that the blocks below use, computed once per
+/// evaluation of dynamics() (each block computes its own when called on its own).
+template <typename T>
+struct AttitudeTrig {
+  T sphi, cphi, sthe, cthe, tthe, spsi, cpsi;
+  AttitudeTrig(const T& phi, const T& the, const T& psi) {
+    using std::cos;
+    using std::sin;
+    using std::tan;
+    sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the), tthe = tan(the);
+    spsi = sin(psi), cpsi = cos(psi);
+  }
+};
+
+/// Euler-angle rates [φ̇, θ̇, ψ̇] of the ZYX angles from the body rates (spec/model.md), from
+/// sin φ, cos φ, cos θ and tan θ.
+template <typename T>
+Eigen::Matrix<T, 3, 1> eulerRates(const T& sphi, const T& cphi, const T& cthe, const T& tthe,
+                                  const T& p, const T& q, const T& r) {
+  const T qs_rc = q * sphi + r * cphi;
+  Eigen::Matrix<T, 3, 1> d;
+  d[0] = p + qs_rc * tthe;
+  d[1] = q * cphi - r * sphi;
+  d[2] = qs_rc / cthe;
+  return d;
+}
 template <typename T>
 Eigen::Matrix<T, 3, 1> eulerRates(const T& phi, const T& the, const T& p, const T& q, const T& r) {
   using std::cos;
   using std::sin;
   using std::tan;
-  const T sphi = sin(phi), cphi = cos(phi), cthe = cos(the);
-  const T qs_rc = q * sphi + r * cphi;
-  Eigen::Matrix<T, 3, 1> d;
-  d[0] = p + qs_rc * tan(the);
-  d[1] = q * cphi - r * sphi;
-  d[2] = qs_rc / cthe;
-  return d;
+  return eulerRates<T>(sin(phi), cos(phi), cos(the), tan(the), p, q, r);
 }
 
-/// Thrust acceleration −(F/m)·R e_z (NED) of a total thrust F [N] at attitude (φ, θ, ψ).
+/// Thrust acceleration −(F/m)·R e_z (NED) of a total thrust F [N] at attitude (φ, θ, ψ), from
+/// the angles' sines and cosines.
 template <typename T, typename P>
-Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& phi, const T& the, const T& psi, const T& F,
+Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& sphi, const T& cphi, const T& sthe,
+                                          const T& cthe, const T& spsi, const T& cpsi, const T& F,
                                           const ParamsT<P>& th) {
-  using std::cos;
-  using std::sin;
   const P inv_m = P(1.0) / th[kMass];
-  const T sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the);
-  const T spsi = sin(psi), cpsi = cos(psi);
   const T F_m = F * inv_m;
   Eigen::Matrix<T, 3, 1> a;
   a[0] = -F_m * (cphi * sthe * cpsi + sphi * spsi);
   a[1] = -F_m * (cphi * sthe * spsi - sphi * cpsi);
   a[2] = -F_m * (cphi * cthe);
   return a;
+}
+template <typename T, typename P>
+Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& phi, const T& the, const T& psi, const T& F,
+                                          const ParamsT<P>& th) {
+  using std::cos;
+  using std::sin;
+  return thrustAcceleration<T, P>(sin(phi), cos(phi), sin(the), cos(the), sin(psi), cos(psi), F,
+                                  th);
 }
 
 /// Total thrust F = η Σ ε_i u_i [N] of the commands u.
@@ -76,9 +101,11 @@ StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th)
   const T F = totalThrust<T, P>(u, th);
   StateT<T> dx;
   dx.template segment<3>(kPx) = x.template segment<3>(kVx);
+  const AttitudeTrig<T> t(x[kRoll], x[kPitch], x[kYaw]);
   dx.template segment<3>(kRoll) =
-      eulerRates<T>(x[kRoll], x[kPitch], x[kRateP], x[kRateQ], x[kRateR]);
-  const Eigen::Matrix<T, 3, 1> a = thrustAcceleration<T, P>(x[kRoll], x[kPitch], x[kYaw], F, th);
+      eulerRates<T>(t.sphi, t.cphi, t.cthe, t.tthe, x[kRateP], x[kRateQ], x[kRateR]);
+  const Eigen::Matrix<T, 3, 1> a =
+      thrustAcceleration<T, P>(t.sphi, t.cphi, t.sthe, t.cthe, t.spsi, t.cpsi, F, th);
   // Drag on the velocity relative to the air, −(c_D/m)(v − w).
   dx[kVx] = a[0] - x[kVx] * drag_m + T(th[kWindN] * drag_m);
   dx[kVy] = a[1] - x[kVy] * drag_m + T(th[kWindE] * drag_m);
