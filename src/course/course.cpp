@@ -70,10 +70,29 @@ double ellipseGap(const EllipticCylinder& a, const EllipticCylinder& b) {
 
 std::optional<double> computeMinGap(const std::vector<EllipticCylinder>& obstacles) {
   if (obstacles.size() < 2) return std::nullopt;
-  double gap = std::numeric_limits<double>::infinity();
+  // Pairs by a lower bound on their gap (centre distance less both circumscribed radii),
+  // nearest first: once the bound reaches the smallest gap found, no later pair can be smaller
+  // (ellipseGap samples the boundary, so it never falls below the true gap either).
+  struct Pair {
+    double bound;
+    std::size_t i, j;
+  };
+  std::vector<Pair> pairs;
+  pairs.reserve(obstacles.size() * (obstacles.size() - 1) / 2);
   for (std::size_t i = 0; i < obstacles.size(); ++i)
-    for (std::size_t j = i + 1; j < obstacles.size(); ++j)
-      gap = std::min(gap, ellipseGap(obstacles[i], obstacles[j]));
+    for (std::size_t j = i + 1; j < obstacles.size(); ++j) {
+      const EllipticCylinder &a = obstacles[i], &b = obstacles[j];
+      const double d = std::hypot(a.center[0] - b.center[0], a.center[1] - b.center[1]);
+      pairs.push_back({d - a.semi_axes.maxCoeff() - b.semi_axes.maxCoeff(), i, j});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) {
+    return p.bound < q.bound || (p.bound == q.bound && (p.i < q.i || (p.i == q.i && p.j < q.j)));
+  });
+  double gap = std::numeric_limits<double>::infinity();
+  for (const Pair& p : pairs) {
+    if (p.bound >= gap) break;
+    gap = std::min(gap, ellipseGap(obstacles[p.i], obstacles[p.j]));
+  }
   return gap;
 }
 

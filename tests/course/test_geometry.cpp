@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "quadnav/course/course.hpp"
+#include "quadnav/course/generator.hpp"
 
 namespace quadnav {
 namespace {
@@ -96,6 +97,22 @@ TEST(EllipticCylinder, GapBetweenEllipses) {
   b.semi_axes = {0.5, 2};
   b.yaw_rad = kPi / 2;
   EXPECT_NEAR(ellipseGap(a, b), 1.0, 1e-9);
+}
+
+// computeMinGap skips the pairs whose bound (centre distance less both circumscribed radii)
+// cannot beat the smallest gap found: it must still equal the minimum over every pair.
+TEST(EllipticCylinder, MinGapEqualsTheMinimumOverEveryPair) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    GeneratorOptions g;
+    g.obstacles = 2 + static_cast<int>(seed % 9);
+    const Course c = generateCourse(seed, g);
+    double brute = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < c.obstacles.size(); ++i)
+      for (std::size_t j = i + 1; j < c.obstacles.size(); ++j)
+        brute = std::min(brute, ellipseGap(c.obstacles[i], c.obstacles[j]));
+    ASSERT_TRUE(computeMinGap(c.obstacles).has_value()) << "seed " << seed;
+    EXPECT_EQ(*computeMinGap(c.obstacles), brute) << "seed " << seed;
+  }
 }
 
 }  // namespace
