@@ -14,32 +14,38 @@ constexpr int kPhi = 0, kThe = 1, kPsi = 2, kP = 3, kQ = 4, kR = 5, kU1 = 6;
 // ∇²(νᵀ f)(y, u) on the nonlinear variables, block by block of the model.
 NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, const State& nu) {
   NonlinearHessian H = NonlinearHessian::Zero();
-  {  // Euler-angle rates: nonlinear in φ, θ, q, r (p enters linearly).
-    using S = SecondOrder<4>;
+  {  // Euler-angle rates: linear in the body rates, l = p ν₀ + q l_q(φ, θ) + r l_r(φ, θ).
+    using S = SecondOrder<2>;
+    using std::cos;
+    using std::sin;
+    using std::tan;
     const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
-    const S q = S::variable(y[kRateQ], 2), r = S::variable(y[kRateR], 3);
-    const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(phi, the, S(y[kRateP]), q, r);
-    const S l = d[0] * nu[kRoll] + d[1] * nu[kPitch] + d[2] * nu[kYaw];
-    const S::Mat h = l.hessian();
-    constexpr int map[4] = {kPhi, kThe, kQ, kR};
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b) H(map[a], map[b]) += h(a, b);
+    const S sphi = sin(phi), cphi = cos(phi), cthe = cos(the), tthe = tan(the);
+    auto rateTerm = [&](double q, double r) {  // νᵀ d at p = 0 and the rates (q, r)
+      const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(sphi, cphi, cthe, tthe, S(0.0), S(q), S(r));
+      return d[0] * nu[kRoll] + d[1] * nu[kPitch] + d[2] * nu[kYaw];
+    };
+    const S lq = rateTerm(1.0, 0.0), lr = rateTerm(0.0, 1.0);
+    H.block<2, 2>(kPhi, kPhi) += y[kRateQ] * lq.hessian() + y[kRateR] * lr.hessian();
+    for (int j = 0; j < 2; ++j) {
+      H(kQ, kPhi + j) += lq.g[j];
+      H(kPhi + j, kQ) += lq.g[j];
+      H(kR, kPhi + j) += lr.g[j];
+      H(kPhi + j, kR) += lr.g[j];
+    }
   }
-  {  // Thrust acceleration: nonlinear in φ, θ, ψ and the total thrust F = η Σu.
-    using S = SecondOrder<4>;
+  {  // Thrust acceleration: F a₁(φ, θ, ψ), linear in the total thrust F = η Σu (a₁: F = 1).
+    using S = SecondOrder<3>;
     const double F = totalThrust<double, double>(u, th);
-    const Eigen::Matrix<S, 3, 1> a =
-        thrustAcceleration<S, double>(S::variable(y[kRoll], 0), S::variable(y[kPitch], 1),
-                                      S::variable(y[kYaw], 2), S::variable(F, 3), th);
-    const S l = a[0] * nu[kVx] + a[1] * nu[kVy] + a[2] * nu[kVz];
-    const S::Mat h = l.hessian();
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) H(kPhi + i, kPhi + j) += h(i, j);
+    const Eigen::Matrix<S, 3, 1> a = thrustAcceleration<S, double>(
+        S::variable(y[kRoll], 0), S::variable(y[kPitch], 1), S::variable(y[kYaw], 2), S(1.0), th);
+    const S l1 = a[0] * nu[kVx] + a[1] * nu[kVy] + a[2] * nu[kVz];
+    H.block<3, 3>(kPhi, kPhi) += F * l1.hessian();
     for (int i = 0; i < kNu; ++i) {
-      const double eta = th[kThrustGain] * th[kRotor1 + i];  // ∂F/∂u_i; ∂²l/∂F² = 0
+      const double eta = th[kThrustGain] * th[kRotor1 + i];  // ∂F/∂u_i
       for (int j = 0; j < 3; ++j) {
-        H(kU1 + i, kPhi + j) += eta * h(3, j);
-        H(kPhi + j, kU1 + i) += eta * h(3, j);
+        H(kU1 + i, kPhi + j) += eta * l1.g[j];
+        H(kPhi + j, kU1 + i) += eta * l1.g[j];
       }
     }
   }

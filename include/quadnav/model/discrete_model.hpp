@@ -45,7 +45,9 @@ double discreteStepLagrangianHessian(const State& x, const Input& u, const Param
 /// with ν_j the adjoint of RK4's stage j and W_j = ∂(y_j, u)/∂(x, u) on the nonlinear
 /// variables (the attitude and the rates do not depend on position or velocity, so W_j is
 /// 10×10), and each ∇²(ν_jᵀ f) taken block by block of the model (eulerRates,
-/// thrustAcceleration, angularAcceleration) by second-order AD over 3–4 variables. Equal to
+/// thrustAcceleration, angularAcceleration) by second-order AD over 2–3 variables (the first two
+/// blocks are linear in the body rates and in the total thrust: their curvature is taken over
+/// the angles only, the rates' and the thrust's cross terms are the angle gradients). Equal to
 /// discreteStepLagrangianHessian to rounding, about 4× faster (docs/benchmarks.md).
 State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
                               const State& lambda, StateJacobian& J, NonlinearHessian& H);
