@@ -6,7 +6,11 @@
 namespace quadnav {
 
 Nmpc::Nmpc(const Course& course, const NmpcOptions& options, OcpSolver& solver)
-    : course_(course), opt_(options), solver_(solver), problem_(course, options.ocp) {}
+    : course_(course), opt_(options), solver_(solver), problem_(course, options.ocp) {
+  // The solver's workspaces for the longest horizon, before the first control step.
+  problem_.configure(horizonAt(0), 0.0, course.start.state(), course.vehicle.params);
+  solver_.reserve(problem_);
+}
 
 int Nmpc::horizonAt(int j) const {
   if (opt_.horizon == HorizonMode::kReceding) return std::max(1, opt_.receding_length);

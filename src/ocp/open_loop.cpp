@@ -9,6 +9,7 @@ OpenLoopSolution solveOpenLoop(const Course& course, const OcpOptions& options,
   PrimalDual start;
   start.z = problem.pack(guess);
   OpenLoopSolution out;
+  solver.reserve(problem);  // as the closed loop does before its first step (not timed)
   out.result = solver.solveOcp(problem, start, SolveRequest{max_iterations, false});
   out.trajectory = problem.unpack(out.result.solution.z);
   out.dimensions = problem.dimensions();

@@ -15,27 +15,28 @@ namespace quadnav::riccati {
 
 /// One stage k: variables w = (x, v) with bounds, general rows c(w) = s with slack bounds,
 /// the multipliers (λ of the dynamics into k, y of the rows, z of the bounds, v of the slacks).
+/// The fixed-size blocks start at zero (constructing a stage touches its memory).
 struct Stage {
-  StageVector w, lo, hi;
-  std::array<bool, kNw> has_lo{}, has_hi{}, fixed{}, free{};  // free: a variable of the solver
-  StageVector zl, zu;  // bound multipliers (0 where there is no bound)
-  State lambda;        // dynamics into stage k
-  int m = 0;           // rows
-  int pos_rows = 0;    // rows from this one on act on the position w[0..2] alone
+  StageVector w = StageVector::Zero(), lo = StageVector::Zero(), hi = StageVector::Zero();
+  std::array<bool, kNw> has_lo{}, has_hi{}, fixed{}, free{};       // free: a variable of the solver
+  StageVector zl = StageVector::Zero(), zu = StageVector::Zero();  // 0 where there is no bound
+  State lambda = State::Zero();                                    // dynamics into stage k
+  int m = 0;                                                       // rows
+  int pos_rows = 0;  // rows from this one on act on the position w[0..2] alone
   Eigen::VectorXd c, rl, ru, s, y, vl, vu;
   std::vector<char> row_lo, row_hi;
   RowJacobian C;
   // Derivatives at w.
-  State F;             // F(w) (k < N)
-  DynamicsJacobian J;  // ∂F/∂w
-  StageVector grad, hdiag;
-  StageMatrix Hl;  // ∇²L without barrier terms
+  State F = State::Zero();                        // F(w) (k < N)
+  DynamicsJacobian J = DynamicsJacobian::Zero();  // ∂F/∂w
+  StageVector grad = StageVector::Zero(), hdiag = StageVector::Zero();
+  StageMatrix Hl = StageMatrix::Zero();  // ∇²L without barrier terms
   // Step.
-  StageVector dzl, dzu;
+  StageVector dzl = StageVector::Zero(), dzu = StageVector::Zero();
   Eigen::VectorXd ds, dy, dvl, dvu;
-  State dlambda;
+  State dlambda = State::Zero();
   // Line-search trial.
-  StageVector w_t;
+  StageVector w_t = StageVector::Zero();
   Eigen::VectorXd s_t, c_t;
 };
 

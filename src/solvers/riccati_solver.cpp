@@ -82,6 +82,17 @@ RiccatiSolver::RiccatiSolver(RiccatiOptions options)
 
 RiccatiSolver::~RiccatiSolver() = default;
 
+void RiccatiSolver::reserve(const MultipleShootingProblem& problem) {
+  const StageOcp& ocp = problem.stages();
+  const int N = ocp.horizon();
+  Workspace& ws = *ws_;
+  ws.it.reserve(N, ocp.rowCapacity());
+  if (static_cast<int>(ws.kkt.size()) < N + 1) {
+    ws.kkt.resize(N + 1);
+    ws.residual.resize(N + 1);
+  }
+}
+
 SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                     const SolveRequest& request) {
   using Clock = std::chrono::steady_clock;
@@ -91,11 +102,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const int N = ocp.horizon();
   Workspace& ws = *ws_;
   riccati::Iterate& it = ws.it;
-  it.reserve(N, ocp.rowCapacity());
-  if (static_cast<int>(ws.kkt.size()) < N + 1) {
-    ws.kkt.resize(N + 1);
-    ws.residual.resize(N + 1);
-  }
+  reserve(problem);
   stats_ = {};
 
   const bool warm = request.warm_start && start.hasDuals();

@@ -74,14 +74,30 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
                               "qp_max_iter, qp_warm_floor, rti_feedback)");
 }
 
-struct SqpSolver::Workspace {
+// The iterate and the QP of SQP and RTI, sized for a horizon and a row count.
+struct QpWorkspace {
   riccati::Iterate it;
   std::vector<QpStage> qp;
   StageQpSolver qp_solver;
+  void reserve(const StageOcp& ocp) {
+    const int N = ocp.horizon(), rows = ocp.rowCapacity();
+    it.reserve(N, rows);
+    if (static_cast<int>(qp.size()) < N + 1) qp.resize(N + 1);
+    for (QpStage& q : qp)
+      if (q.C.rows() != rows) {
+        q.C.setZero(rows, kNw);
+        for (Eigen::VectorXd* v : {&q.rl, &q.ru, &q.yl, &q.yu}) v->setZero(rows);
+      }
+    qp_solver.reserve(N, rows);
+  }
 };
+
+struct SqpSolver::Workspace : QpWorkspace {};
 
 SqpSolver::SqpSolver(SqpOptions options) : options_(options), ws_(std::make_unique<Workspace>()) {}
 SqpSolver::~SqpSolver() = default;
+
+void SqpSolver::reserve(const MultipleShootingProblem& problem) { ws_->reserve(problem.stages()); }
 
 SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                 const SolveRequest& request) {
@@ -91,8 +107,7 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   const int N = ocp.horizon();
   Workspace& ws = *ws_;
   riccati::Iterate& it = ws.it;
-  it.reserve(N, ocp.rowCapacity());
-  if (static_cast<int>(ws.qp.size()) < N + 1) ws.qp.resize(N + 1);
+  ws.reserve(ocp);
   stats_ = {};
   const bool exact = o.hessian == HessianApproximation::kExact;
   it.initialise(ocp, start, request.warm_start && start.hasDuals(), kPush, 0.0);
@@ -198,24 +213,10 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   }
 }
 
-struct RtiSolver::Workspace {
-  riccati::Iterate it;
-  std::vector<QpStage> qp;
-  StageQpSolver qp_solver;
+struct RtiSolver::Workspace : QpWorkspace {
   bool prepared = false;
   QpResult qp_result;    // kSensitivity: the QP solved in the preparation
   bool invalid = false;  // the linearisation was not finite
-  void reserve(const StageOcp& ocp) {
-    const int N = ocp.horizon(), rows = ocp.rowCapacity();
-    it.reserve(N, rows);
-    if (static_cast<int>(qp.size()) < N + 1) qp.resize(N + 1);
-    for (QpStage& q : qp)
-      if (q.C.rows() != rows) {
-        q.C.setZero(rows, kNw);
-        for (Eigen::VectorXd* v : {&q.rl, &q.ru, &q.yl, &q.yu}) v->setZero(rows);
-      }
-    qp_solver.reserve(N, rows);
-  }
 };
 
 RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
@@ -227,12 +228,18 @@ RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
       ws_(std::make_unique<Workspace>()) {}
 RtiSolver::~RtiSolver() = default;
 
+void RtiSolver::reserve(const MultipleShootingProblem& problem) {
+  first_.reserve(problem);
+  ws_->reserve(problem.stages());
+}
+
 SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                 const SolveRequest& request) {
   stats_ = {};
   if (!request.warm_start || !start.hasDuals()) {
     SolveResult out = first_.solveOcp(problem, start, request);
-    // The RTI steps' workspaces are allocated here, with the full solve, not in the next step.
+    // The RTI steps' workspaces are allocated here, with the full solve, not in the next step
+    // (unless reserve() did it already).
     const auto t0 = Clock::now();
     ws_->reserve(problem.stages());
     out.solve_time_s += since(t0);

@@ -5,6 +5,7 @@
 #include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
+#include "quadnav/solvers/riccati_solver.hpp"
 #include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
@@ -184,6 +185,36 @@ TEST(RtiSolver, AFailedQpIsAFailedSolve) {
   // The next step, from a sound start, is an RTI step again.
   EXPECT_EQ(rti.solveOcp(p, converged.solution, {20, true}).solver_status, "rti_step");
 }
+
+// reserve() only moves the allocation ahead of the first solve: a cold solve and the warm
+// step after it give the same results, bit for bit, with the workspaces reserved or not.
+template <class Solver>
+void expectReserveChangesNothing() {
+  const Course c = bundledCourse("flyover");
+  MultipleShootingProblem problem(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual cold;
+  cold.z = problem.pack(astarGuess(c));
+  Solver plain, reserved;
+  reserved.reserve(problem);
+  const SolveResult a = plain.solveOcp(problem, cold, SolveRequest{45, false});
+  const SolveResult b = reserved.solveOcp(problem, cold, SolveRequest{45, false});
+  ASSERT_TRUE(a.solution.z.allFinite());
+  EXPECT_EQ(a.solution.z, b.solution.z);
+  EXPECT_EQ(a.iterations, b.iterations);
+  MultipleShootingProblem next(c, OcpOptions{});
+  next.configure(N - 1, c.timing.sample_time, problem.unpack(a.solution.z).x[1], c.vehicle.params);
+  const PrimalDual warm = next.shift(a.solution, N);
+  const SolveResult wa = plain.solveOcp(next, warm, SolveRequest{20, true});
+  const SolveResult wb = reserved.solveOcp(next, warm, SolveRequest{20, true});
+  EXPECT_EQ(wa.solution.z, wb.solution.z);
+  EXPECT_EQ(wa.iterations, wb.iterations);
+}
+
+TEST(Reserve, ChangesNoResultOfTheRiccatiSolver) { expectReserveChangesNothing<RiccatiSolver>(); }
+TEST(Reserve, ChangesNoResultOfSqp) { expectReserveChangesNothing<SqpSolver>(); }
+TEST(Reserve, ChangesNoResultOfRti) { expectReserveChangesNothing<RtiSolver>(); }
 
 }  // namespace
 }  // namespace quadnav

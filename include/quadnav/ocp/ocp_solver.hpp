@@ -12,6 +12,10 @@ class OcpSolver {
  public:
   virtual ~OcpSolver() = default;
   virtual std::string name() const = 0;
+  /// Allocates the workspaces for `problem`'s horizon and rows ahead of the first solve, and
+  /// touches them (as acados does when it creates a solver), so that no control step pays for
+  /// it; shorter horizons reuse them. solveOcp() allocates whatever is still missing.
+  virtual void reserve(const MultipleShootingProblem& problem) { (void)problem; }
   /// Solves `problem` from `start` (in the flat layout of MultipleShootingProblem, multipliers
   /// with IPOPT's signs); the result's solution is in the same layout.
   virtual SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,

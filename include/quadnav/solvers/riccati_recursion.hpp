@@ -14,20 +14,22 @@ namespace quadnav {
 ///   s.t. Δx_0 = dx0,  Δx_{k+1} = A_k Δx_k + B_k Δv_k + b_k,   [A_k B_k] = J_k,
 /// with its solution and the recursion's workspace. w = (x, v): x first, then the controls.
 struct RiccatiStage {
+  // (Every block starts at zero: constructing a stage touches its memory, so that a
+  // workspace sized ahead of the first solve costs that solve no page faults.)
   // Input.
-  StageMatrix H;       ///< condensed Hessian (symmetric; only its lower triangle is read)
-  StageVector g;       ///< condensed gradient
-  DynamicsJacobian J;  ///< [A_k B_k] (k < N)
-  State b;             ///< defect F(w_k) − x_{k+1} (k < N)
+  StageMatrix H = StageMatrix::Zero();  ///< condensed Hessian (symmetric; lower triangle read)
+  StageVector g = StageVector::Zero();  ///< condensed gradient
+  DynamicsJacobian J = DynamicsJacobian::Zero();  ///< [A_k B_k] (k < N)
+  State b = State::Zero();                        ///< defect F(w_k) − x_{k+1} (k < N)
   // Output.
-  StageVector dw;  ///< the step (stage N: its state part)
-  State lambda;    ///< multiplier of the dynamics into stage k (of Δx_0 = dx0 for k = 0)
+  StageVector dw = StageVector::Zero();  ///< the step (stage N: its state part)
+  State lambda = State::Zero();  ///< multiplier of the dynamics into stage k (of Δx_0 = dx0)
   // Workspace.
-  Eigen::Matrix<double, kNx, kNx> P;  ///< cost-to-go Hessian
-  State p;                            ///< cost-to-go gradient
-  Eigen::Matrix<double, kNv, kNx> K;  ///< feedback gain
-  Eigen::Matrix<double, kNv, 1> d;    ///< feed-forward
-  Eigen::LLT<Eigen::Matrix<double, kNv, kNv>> llt;
+  Eigen::Matrix<double, kNx, kNx> P = Eigen::Matrix<double, kNx, kNx>::Zero();  ///< cost-to-go
+  State p = State::Zero();                                                      ///< its gradient
+  Eigen::Matrix<double, kNv, kNx> K = Eigen::Matrix<double, kNv, kNx>::Zero();  ///< gain
+  Eigen::Matrix<double, kNv, 1> d = Eigen::Matrix<double, kNv, 1>::Zero();      ///< feed-forward
+  Eigen::LLT<Eigen::Matrix<double, kNv, kNv>> llt{Eigen::Matrix<double, kNv, kNv>::Identity()};
 };
 
 /// Solves the QP of stages st[0..N] with `delta`·I added to every H_k. Returns the first stage

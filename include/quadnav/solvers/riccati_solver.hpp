@@ -50,7 +50,9 @@ class RiccatiSolver : public OcpSolver {
   explicit RiccatiSolver(RiccatiOptions options = {});
   ~RiccatiSolver() override;
   std::string name() const override { return "riccati"; }
-  /// Workspaces are allocated on the first solve of a horizon at least this long and reused.
+  void reserve(const MultipleShootingProblem& problem) override;
+  /// Workspaces are allocated by reserve(), or on the first solve of a horizon at least this
+  /// long, and reused.
   SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                        const SolveRequest& request) override;
   const RiccatiOptions& options() const { return options_; }

@@ -57,6 +57,7 @@ class SqpSolver : public OcpSolver {
   explicit SqpSolver(SqpOptions options = {});
   ~SqpSolver() override;
   std::string name() const override { return "sqp"; }
+  void reserve(const MultipleShootingProblem& problem) override;
   SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                        const SolveRequest& request) override;
   const SqpStatistics& statistics() const { return stats_; }
@@ -82,6 +83,8 @@ class RtiSolver : public OcpSolver {
   explicit RtiSolver(SqpOptions options = {}, RiccatiOptions first = {});
   ~RtiSolver() override;
   std::string name() const override { return "rti"; }
+  /// The full solve's workspaces and the RTI steps' (linearisation, QP).
+  void reserve(const MultipleShootingProblem& problem) override;
   /// prepare() then feedback() when `request` is warm (with duals); the full solve otherwise.
   SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                        const SolveRequest& request) override;

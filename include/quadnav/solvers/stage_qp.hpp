@@ -16,21 +16,22 @@ namespace quadnav {
 ///             s.t. Δx_0 = dx0,  Δx_{k+1} = J_k Δw_k + b_k,
 ///                  lo_k ≤ Δw_k ≤ hi_k,  rl_k ≤ C_k Δw_k ≤ ru_k.
 /// Entries that are not variables (free = false) stay 0; infinite bounds are none.
+/// (The blocks start at zero: constructing a stage touches its memory, see OcpSolver::reserve.)
 struct QpStage {
-  StageMatrix H;  ///< symmetric, positive semidefinite on the free entries
-  StageVector g;
-  DynamicsJacobian J;  ///< k < N
-  State b;             ///< k < N
-  StageVector lo, hi;
+  StageMatrix H = StageMatrix::Zero();  ///< symmetric, positive semidefinite on the free entries
+  StageVector g = StageVector::Zero();
+  DynamicsJacobian J = DynamicsJacobian::Zero();  ///< k < N
+  State b = State::Zero();                        ///< k < N
+  StageVector lo = StageVector::Zero(), hi = StageVector::Zero();
   std::array<bool, kNw> free{};
   int m = 0;  ///< rows (C, rl, ru, yl, yu may hold more: only the first m count)
   RowJacobian C;
   Eigen::VectorXd rl, ru;
   // Solution: the step, the dynamics multiplier into stage k, and the inequality multipliers
   // (≥ 0) of the lower and upper bounds and rows.
-  StageVector dw;
-  State lambda;
-  StageVector zl, zu;
+  StageVector dw = StageVector::Zero();
+  State lambda = State::Zero();
+  StageVector zl = StageVector::Zero(), zu = StageVector::Zero();
   Eigen::VectorXd yl, yu;
 };
 
