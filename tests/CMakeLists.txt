@@ -17,6 +17,7 @@ add_executable(quadnav_tests
   ocp/test_hover_lqr.cpp
   ocp/test_multiple_shooting_problem.cpp
   ocp/test_course_solves.cpp
+  ocp/test_nmpc.cpp
   solvers/test_ipopt_solver.cpp
   solvers/test_riccati_recursion.cpp
   solvers/test_riccati_solver.cpp

@@ -43,9 +43,13 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   // warm start continued an unfinished solve and only reached its cap again.
   const bool stalled = previous_converged_ || step.result.status == SolveStatus::kFailure ||
                        step.result.status == SolveStatus::kInfeasible;
-  if (step.warm && opt_.cold_retry && !step.result.converged() && stalled) {
+  // A continuing solve that failed is retried within what is left of its budget, so that no
+  // step takes more than the budget of a warm solve and its retry.
+  const int retry_budget =
+      previous_converged_ ? req.max_iterations : req.max_iterations - step.result.iterations;
+  if (step.warm && opt_.cold_retry && !step.result.converged() && stalled && retry_budget > 0) {
     PrimalDual primal{start.z, {}, {}, {}};
-    SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{req.max_iterations, false});
+    SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{retry_budget, false});
     retry.solve_time_s += step.result.solve_time_s;
     retry.iterations += step.result.iterations;
     if (retry.converged() || retry.max_constraint_violation < step.result.max_constraint_violation)
