@@ -16,9 +16,6 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   NonlinearHessian H = NonlinearHessian::Zero();
   {  // Euler-angle rates: linear in the body rates, l = p ν₀ + q l_q(φ, θ) + r l_r(φ, θ).
     using S = SecondOrder<2>;
-    using std::cos;
-    using std::sin;
-    using std::tan;
     const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
     const S sphi = sin(phi), cphi = cos(phi), cthe = cos(the), tthe = tan(the);
     auto rateTerm = [&](double q, double r) {  // νᵀ d at p = 0 and the rates (q, r)

@@ -136,13 +136,13 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
       q.zl[j] = s.zl[i], q.zu[j] = s.zu[i];
     }
     q.row.clear();
-    for (const bool position : {false, true})
+    for (const bool position : {false, true}) {
       for (int r = 0; r < s.m; ++r)
         if ((std::isfinite(s.rl[r]) || std::isfinite(s.ru[r])) && onPosition(q.nz, r) == position)
           q.row.push_back(r);
-    q.mp = 0;
-    for (const int r : q.row) q.mp += onPosition(q.nz, r);
-    q.mg = static_cast<int>(q.row.size()) - q.mp;
+      if (!position) q.mg = static_cast<int>(q.row.size());
+    }
+    q.mp = static_cast<int>(q.row.size()) - q.mg;
     for (int r = 0; r < q.mg + q.mp; ++r) {
       const int i = q.row[r], j = q.nb + r;
       q.lon[j] = std::isfinite(s.rl[i]), q.el[j] = q.lon[j] != 0.0 ? s.rl[i] : 0.0;

@@ -104,20 +104,26 @@ Kkt kkt(const std::vector<QpStage>& st, int N, const State& dx0) {
 
 class StageQpRandom : public ::testing::TestWithParam<int> {};
 
-// A convex QP's KKT point is its solution: checking the conditions checks the answer.
+// Solves randomQp(N, seed, 2, dx0, position_rows) and checks that the answer is a KKT point
+// (a convex QP's KKT point is its solution: checking the conditions checks the answer).
+std::vector<QpStage> solveToKktPoint(int N, std::uint64_t seed, int position_rows, Kkt& e) {
+  const State dx0 = State::Constant(0.2);
+  std::vector<QpStage> st = randomQp(N, seed, 2, dx0, position_rows);
+  StageQpSolver solver;
+  const QpResult r = solver.solve(st, N, dx0, QpOptions{});
+  EXPECT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
+  e = kkt(st, N, dx0);
+  EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
+  EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
+  EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
+  EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+  return st;
+}
+
 TEST_P(StageQpRandom, SolutionSatisfiesTheKktConditionsWithActiveInequalities) {
-  const int N = GetParam();
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const State dx0 = State::Constant(0.2);
-    std::vector<QpStage> st = randomQp(N, seed, 2, dx0);
-    StageQpSolver solver;
-    const QpResult r = solver.solve(st, N, dx0, QpOptions{});
-    ASSERT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
-    const Kkt e = kkt(st, N, dx0);
-    EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
-    EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
-    EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
-    EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+    Kkt e;
+    solveToKktPoint(GetParam(), seed, 0, e);
     EXPECT_GT(e.max_multiplier, 1e-2) << "seed " << seed << ": no inequality is active";
   }
 }
@@ -127,19 +133,10 @@ INSTANTIATE_TEST_SUITE_P(Horizons, StageQpRandom, ::testing::Values(1, 3, 12));
 // Rows on the position alone (the box and the obstacles) go through the solver's dense m×3
 // block, the others through their sparsity pattern: both, mixed in one stage, solve the QP.
 TEST_P(StageQpRandom, RowsOnThePositionAloneSolveAsAnyRow) {
-  const int N = GetParam();
   double position_multiplier = 0.0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const State dx0 = State::Constant(0.2);
-    std::vector<QpStage> st = randomQp(N, seed, 2, dx0, 4);
-    StageQpSolver solver;
-    const QpResult r = solver.solve(st, N, dx0, QpOptions{});
-    ASSERT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
-    const Kkt e = kkt(st, N, dx0);
-    EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
-    EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
-    EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
-    EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+    Kkt e;
+    const std::vector<QpStage> st = solveToKktPoint(GetParam(), seed, 4, e);
     for (const QpStage& s : st)
       position_multiplier = std::max(
           {position_multiplier, s.yl.segment(2, 4).maxCoeff(), s.yu.segment(2, 4).maxCoeff()});

@@ -11,7 +11,8 @@ namespace quadnav {
 // (discreteStepDerivatives), not to be called on their own.
 
 /// The trigonometric values of the ZYX angles that the blocks below use, computed once per
-/// evaluation of dynamics() (each block computes its own when called on its own).
+/// evaluation of dynamics() (the blocks take them as arguments; thrustAcceleration also has a
+/// form on the angles, for its second derivatives over them).
 template <typename T>
 struct AttitudeTrig {
   T sphi, cphi, sthe, cthe, tthe, spsi, cpsi;
@@ -35,13 +36,6 @@ Eigen::Matrix<T, 3, 1> eulerRates(const T& sphi, const T& cphi, const T& cthe, c
   d[1] = q * cphi - r * sphi;
   d[2] = qs_rc / cthe;
   return d;
-}
-template <typename T>
-Eigen::Matrix<T, 3, 1> eulerRates(const T& phi, const T& the, const T& p, const T& q, const T& r) {
-  using std::cos;
-  using std::sin;
-  using std::tan;
-  return eulerRates<T>(sin(phi), cos(phi), cos(the), tan(the), p, q, r);
 }
 
 /// Thrust acceleration −(F/m)·R e_z (NED) of a total thrust F [N] at attitude (φ, θ, ψ), from
