@@ -36,19 +36,20 @@ void forwardSweep(std::vector<RiccatiStage>& st, int N, const State& dx0) {
   for (int k = 0; k < N; ++k) {
     RiccatiStage& s = st[k];
     s.dw.head<kNx>() = dx;
-    s.dw.tail<kNv>() = s.K * dx + s.d;
-    s.lambda = s.P * dx + s.p;
-    dx = s.J * s.dw + s.b;
+    s.dw.tail<kNv>() = s.K.lazyProduct(dx) + s.d;
+    s.lambda = s.P.lazyProduct(dx) + s.p;
+    dx = s.J.lazyProduct(s.dw) + s.b;
   }
   RiccatiStage& last = st[N];
   last.dw.head<kNx>() = dx;
   last.dw.tail<kNv>().setZero();
-  last.lambda = last.P * dx + last.p;
+  last.lambda = last.P.lazyProduct(dx) + last.p;
 }
 }  // namespace
 
 // Products of these small fixed-size blocks are written with lazyProduct(): Eigen would send
-// 12×12 products through its cache-blocked GEMM kernel, several times slower at these sizes.
+// 12×12 products through its cache-blocked GEMM kernel, several times slower at these sizes, and
+// matrix–vector products through its general GEMV kernel (measured: 3–6 % of an RTI flight).
 int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta) {
   using MatX = Eigen::Matrix<double, kNx, kNx>;
   using MatVX = Eigen::Matrix<double, kNv, kNx>;
@@ -72,7 +73,7 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     MatX Qb = s.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
     Qb.noalias() += A.transpose().lazyProduct(PA);
     Qb.diagonal().array() += delta;
-    const State v = n.P * s.b + n.p;
+    const State v = n.P.lazyProduct(s.b) + n.p;
     s.llt.compute(Rb);
     if (s.llt.info() != Eigen::Success) return k;
     // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y.
@@ -82,11 +83,11 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     s.K = Y;
     backSubstituteTransposed(L, s.K);
     s.K = -s.K;
-    s.d = -cholSolve(L, s.g.tail<kNv>() + B.transpose() * v);
+    s.d = -cholSolve(L, s.g.tail<kNv>() + B.transpose().lazyProduct(v));
     s.P = Qb;
     s.P.noalias() -= Y.transpose().lazyProduct(Y);
     s.P = 0.5 * (s.P + s.P.transpose()).eval();
-    s.p = s.g.head<kNx>() + A.transpose() * v + Sb.transpose() * s.d;
+    s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + Sb.transpose().lazyProduct(s.d);
   }
   forwardSweep(st, N, dx0);
   return -1;
@@ -101,10 +102,10 @@ void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0) {
     const RiccatiStage& n = st[k + 1];
     const auto A = s.J.leftCols<kNx>();
     const auto B = s.J.rightCols<kNv>();
-    const State v = n.P * s.b + n.p;
-    const Eigen::Matrix<double, kNv, 1> rv = s.g.tail<kNv>() + B.transpose() * v;
+    const State v = n.P.lazyProduct(s.b) + n.p;
+    const Eigen::Matrix<double, kNv, 1> rv = s.g.tail<kNv>() + B.transpose().lazyProduct(v);
     s.d = -cholSolve(s.llt.matrixL(), rv);
-    s.p = s.g.head<kNx>() + A.transpose() * v + s.K.transpose() * rv;
+    s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + s.K.transpose().lazyProduct(rv);
   }
   forwardSweep(st, N, dx0);
 }

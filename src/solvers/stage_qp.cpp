@@ -177,13 +177,14 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
     const QpStage& s = st[k];
     Ineq& q = in_[k];
     StageVector& rd = rd_[k];
-    hg_[k].noalias() = s.H * s.dw;
+    hg_[k].noalias() = s.H.lazyProduct(s.dw);
     hg_[k] += s.g;
     rd = hg_[k];
     rd.head<kNx>() -= s.lambda;
     if (k < N) {
-      rd.noalias() += s.J.transpose() * st[k + 1].lambda;
-      worst = std::max(worst, (s.J * s.dw + s.b - st[k + 1].dw.head<kNx>()).cwiseAbs().maxCoeff());
+      rd.noalias() += s.J.transpose().lazyProduct(st[k + 1].lambda);
+      worst = std::max(
+          worst, (s.J.lazyProduct(s.dw) + s.b - st[k + 1].dw.head<kNx>()).cwiseAbs().maxCoeff());
     }
     const int n = q.size();
     if (n > 0) {
@@ -229,7 +230,7 @@ void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
       }
     if (k < N) {
       r.J = s.J;
-      r.b.noalias() = s.J * s.dw;
+      r.b.noalias() = s.J.lazyProduct(s.dw);
       r.b += s.b - st[k + 1].dw.head<kNx>();
     }
   }
