@@ -115,11 +115,11 @@ TEST(SqpSolver, RepeatedSolvesAreBitIdentical) {
 
 TEST(SqpSolver, OptionsAreValidatedByName) {
   SqpOptions o;
-  setSqpOption(o, "qp_tol=1e-6");
+  setSqpOption(o, "qp_tol=1e-7");
   setSqpOption(o, "qp_max_iter=12");
   setSqpOption(o, "rti_feedback=qp");
   setSqpOption(o, "qp_warm_floor=0.01");
-  EXPECT_EQ(o.qp_tol, 1e-6);
+  EXPECT_EQ(o.qp_tol, 1e-7);
   EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
