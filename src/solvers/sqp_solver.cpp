@@ -220,12 +220,7 @@ struct RtiSolver::Workspace : QpWorkspace {
 };
 
 RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
-    : options_(options),
-      first_([&] {
-        first.hessian = options.hessian;
-        return first;
-      }()),
-      ws_(std::make_unique<Workspace>()) {}
+    : options_(options), first_(first), ws_(std::make_unique<Workspace>()) {}
 RtiSolver::~RtiSolver() = default;
 
 void RtiSolver::reserve(const MultipleShootingProblem& problem) {

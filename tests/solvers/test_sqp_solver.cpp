@@ -186,6 +186,28 @@ TEST(RtiSolver, AFailedQpIsAFailedSolve) {
   EXPECT_EQ(rti.solveOcp(p, converged.solution, {20, true}).solver_status, "rti_step");
 }
 
+// The full (cold) solve is the Riccati interior point with its own options — the exact Hessian
+// here — whatever Hessian the RTI steps use: bit for bit the plain Riccati solver's result.
+TEST(RtiSolver, TheFullSolveUsesItsOwnOptions) {
+  const Course c = bundledCourse("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  SqpOptions gn;
+  gn.hessian = HessianApproximation::kGaussNewton;
+  RiccatiOptions exact, gauss_newton;
+  gauss_newton.hessian = HessianApproximation::kGaussNewton;
+  RtiSolver rti(gn, exact);
+  RiccatiSolver a(exact), b(gauss_newton);
+  const SolveRequest request{45, false};
+  const SolveResult r = rti.solveOcp(p, cold, request);
+  const SolveResult ra = a.solveOcp(p, cold, request);
+  const SolveResult rb = b.solveOcp(p, cold, request);
+  ASSERT_NE(ra.solution.z, rb.solution.z);  // the two Hessians do give different solves
+  EXPECT_EQ(r.solution.z, ra.solution.z);
+  EXPECT_EQ(r.iterations, ra.iterations);
+}
+
 // reserve() only moves the allocation ahead of the first solve: a cold solve and the warm
 // step after it give the same results, bit for bit, with the workspaces reserved or not.
 template <class Solver>
