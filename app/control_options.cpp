@@ -28,7 +28,7 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
   cmd->add_option("--riccati", a.riccati,
                   "Riccati solver option key=value (repeatable), e.g. tol=1e-8 (docs/ocp.md)");
   cmd->add_option("--sqp", a.sqp,
-                  "SQP/RTI option key=value (repeatable), e.g. qp_tol=1e-6 (docs/ocp.md)");
+                  "SQP/RTI option key=value (repeatable), e.g. qp_tol=1e-8 (docs/ocp.md)");
   cmd->add_option("--ipopt", a.ipopt, "IPOPT option key=value (repeatable), e.g. tol=1e-8");
   cmd->add_option("--effort-weight", a.effort_weight,
                   "Weight of the control effort in the cost [1/N^2] (0 allowed)")
