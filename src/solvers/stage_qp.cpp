@@ -152,6 +152,7 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     }
     const int n = q.size();
     q.n_sides = static_cast<int>(q.lon.head(n).sum() + q.uon.head(n).sum());
+    if (k < N) kkt_[k].J = s.J;  // the same for every iteration of the solve
     s.dw.setZero();
     if (k == 0) s.dw.head<kNx>() = dx0;
     if (!o.warm) s.lambda.setZero();
@@ -183,8 +184,11 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
     rd.head<kNx>() -= s.lambda;
     if (k < N) {
       rd.noalias() += s.J.transpose().lazyProduct(st[k + 1].lambda);
-      worst = std::max(
-          worst, (s.J.lazyProduct(s.dw) + s.b - st[k + 1].dw.head<kNx>()).cwiseAbs().maxCoeff());
+      // The dynamics residual, also the right-hand side b of the next Newton system.
+      State& defect = kkt_[k].b;
+      defect.noalias() = s.J.lazyProduct(s.dw);
+      defect += s.b - st[k + 1].dw.head<kNx>();
+      worst = std::max(worst, defect.cwiseAbs().maxCoeff());
     }
     const int n = q.size();
     if (n > 0) {
@@ -207,8 +211,9 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
   return worst;
 }
 
-// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ (with J and b), once per
-// iteration; the predictor's and the corrector's solves share its factorisation.
+// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ, once per iteration (its J is set
+// once per solve by start(), its b by residuals()); the predictor's and the corrector's solves
+// share its factorisation.
 void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
@@ -228,11 +233,6 @@ void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
         r.H.col(i).setZero();
         r.H(i, i) = 1.0;
       }
-    if (k < N) {
-      r.J = s.J;
-      r.b.noalias() = s.J.lazyProduct(s.dw);
-      r.b += s.b - st[k + 1].dw.head<kNx>();
-    }
   }
 }
 

@@ -101,6 +101,7 @@ class StageQpSolver {
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
   void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
   double maxStep(int N, bool affine) const;
+  // The largest KKT residual, and μ; leaves H Δw + g in hg_ and the dynamics residuals in kkt_'s b.
   double residuals(const std::vector<QpStage>& st, int N, const State& dx0, double& mu);
   std::vector<Ineq> in_;
   std::vector<RiccatiStage> kkt_;
