@@ -1,6 +1,7 @@
 #include "quadnav/course/course_reader.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -130,6 +131,14 @@ bool readStart(Reader& rd, const json& doc, Course& c) {
     rd.optVector<3>(s, "velocity", "start", c.start.velocity);
     Eigen::Vector3d att = Eigen::Vector3d::Zero();
     if (rd.optVector<3>(s, "attitude_deg", "start", att)) c.start.attitude_rad = att * kDeg;
+    if (!(std::abs(att[1]) < 90.0)) {
+      char what[128];
+      std::snprintf(what, sizeof what,
+                    "pitch %g deg is not strictly between -90 and 90 (the model's Euler angles "
+                    "are singular at +-90 deg)",
+                    att[1]);
+      rd.problem("start.attitude_deg[1]", what);
+    }
     rd.optVector<3>(s, "rates", "start", c.start.rates);
   }
 

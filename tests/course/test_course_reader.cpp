@@ -235,6 +235,11 @@ const BadCase kBadCases[] = {
      },
      "target.position: inside obstacles[1]"},
     {"NameNotString", [](json& j) { j["name"] = 3; }, "name: must be a string"},
+    {"StartPitchAt90Degrees",
+     [](json& j) {
+       j["start"]["attitude_deg"] = {0, -90, 0};
+     },
+     "start.attitude_deg[1]: pitch -90 deg is not strictly between -90 and 90"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryRule, BadCourse, ::testing::ValuesIn(kBadCases),
