@@ -228,7 +228,9 @@ int runFly(FlyArgs a) {
   const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, plan_s));
   printFlight(c, a, opt, r, summary, plan_s);
   writeFlightFiles(a.out, c, r, plan, summary);
-  if (assets) {
+  if (assets && r.steps.empty()) {
+    std::printf("report   none: the flight ended before its first control period did\n");
+  } else if (assets) {
     writeFlightReport(a.out, *assets);
     std::printf("report   %s/report.html (overview image %s/overview.svg)\n", a.out.c_str(),
                 a.out.c_str());

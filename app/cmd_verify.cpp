@@ -137,7 +137,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   line["step_times_s"] = st;
   line["feasible"] = true;
   line["success"] = r.verdict.success;
-  line["safe"] = r.verdict.clearance.collisionFree();
+  line["safe"] = r.verdict.safe();
+  line["tumbled_at_s"] = r.verdict.tumbled_at_s ? json(*r.verdict.tumbled_at_s) : json(nullptr);
   line["violation_input"] = r.violation_input.empty() ? json(nullptr) : json(r.violation_input);
   line["failures"] = r.verdict.failures;
   line["reached_at_s"] = r.verdict.reached_at_s ? json(*r.verdict.reached_at_s) : json(nullptr);

@@ -67,10 +67,14 @@ void Ekf::predict(const Input& u) {
   AugMatrix F = AugMatrix::Identity();
   F.topLeftCorner<kNx, kNx>() = Jxu.leftCols<kNx>();
   F.topRightCorner<kNx, kNtheta>() = Jth;
+  AugMatrix P = F * P_ * F.transpose() + Q_;
+  if (lost_ || !inModelDomain(xn) || !P.allFinite()) {
+    lost_ = true;
+    return;
+  }
   Jth_ = Jth;
   s_.head<kNx>() = xn;
-  P_ = F * P_ * F.transpose() + Q_;
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  P_ = 0.5 * (P + P.transpose());
 }
 
 bool Ekf::update(const State& y) {
@@ -78,6 +82,21 @@ bool Ekf::update(const State& y) {
   if (!y.allFinite()) {
     ++rejected_;
     return false;
+  }
+  if (lost_) {
+    if (!inModelDomain(y)) {
+      ++rejected_;
+      return false;
+    }
+    s_.head<kNx>() = y;
+    P_.topLeftCorner<kNx, kNx>() = R_;
+    P_.topRightCorner<kNx, kNtheta>().setZero();
+    P_.bottomLeftCorner<kNtheta, kNx>().setZero();
+    lost_ = false;
+    gated_in_a_row_ = 0;
+    resync_ = false;
+    ++reinitialisations_;
+    return true;
   }
   // H = [I 0]: S = P_xx + R, K = P H^T S^-1 (28×12).
   Eigen::LLT<Eigen::Matrix<double, kNx, kNx>> llt(P_.topLeftCorner<kNx, kNx>() + R_);
@@ -110,12 +129,18 @@ bool Ekf::update(const State& y) {
   gated_in_a_row_ = 0;
   const Eigen::Matrix<double, kNaug, kNx> PHt = P_.leftCols<kNx>();
   const Eigen::Matrix<double, kNaug, kNx> K = llt.solve(PHt.transpose()).transpose();
-  s_ += K * innovation;
+  const AugVector s = s_ + K * innovation;
   // Joseph form: P = (I − K H) P (I − K H)ᵀ + K R Kᵀ.
   AugMatrix IKH = AugMatrix::Identity();
   IKH.leftCols<kNx>() -= K;
-  P_ = IKH * P_ * IKH.transpose() + K * R_ * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  const AugMatrix P = IKH * P_ * IKH.transpose() + K * R_ * K.transpose();
+  if (!s.allFinite() || !P.allFinite()) {
+    lost_ = true;
+    ++rejected_;
+    return false;
+  }
+  s_ = s;
+  P_ = 0.5 * (P + P.transpose());
   clampParams();
   return true;
 }

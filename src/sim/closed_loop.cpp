@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -87,6 +88,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     delayed_guess.u.erase(delayed_guess.u.begin(), delayed_guess.u.begin() + d);
   }
   Input previous_input = Input::Constant(hoverThrust(nominal));  // held under kMeasured
+  Params th_good = nominal;  // the last finite parameter estimate (for the fallbacks)
 
   FaultInjector faults(opt.faults, opt.seed, dt);
   State last_y = course.start.state();  // the last measurement delivered
@@ -99,6 +101,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   int consecutive = 0;
   std::vector<Input> applied;
   applied.reserve(steps);
+  std::optional<double> tumbled_at;  // when the plant left the model's domain
   out.steps.reserve(steps);
 
   for (int j = 0; j < steps; ++j) {
@@ -134,6 +137,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     if (entry.outlier) ++out.outliers;
     const State x_hat = opt.use_estimator ? ekf.state() : last_y;
     const Params th_hat = opt.use_estimator ? ekf.params() : nominal;
+    if (th_hat.allFinite()) th_good = th_hat;
     entry.x_est = ekf.state();
     entry.th_est = ekf.params();
     entry.th_std = ekf.paramStddev();
@@ -141,10 +145,13 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     // The state the new input will meet: x̂ predicted over the inputs already sent.
     State x_start = x_hat;
     for (const Input& up : pending) x_start = discreteStep<double, double>(x_start, up, th_hat, dt);
+    // An estimate the controller may use: the filter not lost, the prediction in the model.
+    const bool estimate_ok =
+        !(opt.use_estimator && ekf.lost()) && inModelDomain(x_start) && th_hat.allFinite();
     // After reseed_after failed steps in a row, drop the warm start: the next solve is cold
     // from a fresh guess (from the current state when the caller gives one).
     if (opt.reseed_after > 0 && consecutive > 0 && consecutive % opt.reseed_after == 0 &&
-        x_start.allFinite()) {
+        estimate_ok) {
       mpc.reset();
       entry.reseeded = true;
       ++out.reseeds;
@@ -159,7 +166,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
         cold_guess = shiftedBy(delayed_guess, j);
     }
     NmpcStep s;
-    if (x_start.allFinite()) {
+    if (estimate_ok) {
       s = mpc.solve(j + d, x_start, th_hat, &cold_guess);
     } else {
       s.result.status = SolveStatus::kFailure;
@@ -195,28 +202,37 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       ++plan_age;
       // A stabilising feedback on the estimate, never an open-loop replay: LQR about hover
       // with θ̂ tracks the last plan for a while, then brakes to and holds a point.
-      if (consecutive == 1 || !lqr) lqr = makeLqr(th_hat, dt, lim);
+      if (consecutive == 1 || !lqr) lqr = makeLqr(th_good, dt, lim);
       const bool track = have_plan && plan_age < opt.fallback_track_steps &&
                          plan_age < static_cast<int>(last_plan.u.size());
-      if (!lqr) {
-        entry.u = hoverInput(th_hat);
+      if (!lqr || !estimate_ok) {
+        entry.u = hoverInput(th_good);
         entry.input_source = "hover";
-      } else if (track && x_start.allFinite()) {
+      } else if (track) {
         entry.u = lqr->track(x_start, last_plan.x[plan_age], last_plan.u[plan_age]);
         hold_point = last_plan.x[plan_age].head<3>();
         entry.input_source = "track";
       } else {
         if (!holding) {
-          if (!have_plan) hold_point = (x_start.allFinite() ? x_start : x_hat).head<3>();
+          if (!have_plan) hold_point = x_start.head<3>();
           holding = true;
         }
-        entry.u = x_start.allFinite() ? lqr->hold(x_start, hold_point) : hoverInput(th_hat);
+        entry.u = lqr->hold(x_start, hold_point);
         entry.input_source = "hold";
       }
       log::warning("step " + std::to_string(j) + ": solve " +
                    std::string(toString(s.result.status)) + " (" + s.result.solver_status + ")" +
-                   (finite ? "" : " with non-finite values") + ", fallback: LQR " +
-                   (entry.input_source == "track" ? "tracking the last plan" : "holding"));
+                   (finite ? "" : " with non-finite values") + ", fallback: " +
+                   (entry.input_source == "track"  ? "LQR tracking the last plan"
+                    : entry.input_source == "hold" ? "LQR holding"
+                                                   : "hover thrust"));
+    }
+    // The last guard before the rotors: a non-finite input (an overflow in the feedback) is
+    // replaced by the hover thrust of the last finite parameter estimate.
+    if (!entry.u.allFinite()) {
+      log::warning("step " + std::to_string(j) + ": non-finite input, hover thrust instead");
+      entry.u = hoverInput(th_good);
+      entry.input_source = "hover";
     }
     entry.u = entry.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
     if (d > 0) {  // the new input goes to the back of the queue; the front is applied now
@@ -248,13 +264,20 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     ekf.predict(held > 0 ? Input((previous_input * held + entry.u * (n - held)) / n) : entry.u);
     previous_input = entry.u;
     entry.step_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    plant.setWind(faults.wind());
+    plant.setRotors(faults.rotors(entry.t));
+    if (!plant.step(held_input, held, u_plant)) {
+      // The vehicle tumbled out of the model: the flight ends with the last whole period.
+      tumbled_at = plant.tumbledAt();
+      out.violation_input = entry.input_source;
+      log::warning("step " + std::to_string(j) + ": the vehicle tumbled (pitch ±90° at t = " +
+                   std::to_string(plant.tumbledAt()) + " s): the flight ends");
+      break;
+    }
     entry.deadline_miss = entry.step_time_s > dt;
     if (entry.deadline_miss) ++out.deadline_misses;
     out.compute_total_s += entry.step_time_s;
     out.steps.push_back(entry);
-    plant.setWind(faults.wind());
-    plant.setRotors(faults.rotors(entry.t));
-    plant.step(held_input, held, u_plant);
     if (opt.progress) opt.progress(j + 1, steps);
   }
   if (out.max_consecutive_fallbacks >= 5)
@@ -263,10 +286,23 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   out.plant = plant.record();
   out.final_params = plant.params();
   out.faults_detected = ekf.faultsDetected();
+  out.estimator_reinitialisations = ekf.reinitialisations();
+  applied.resize(out.steps.size());
   out.verdict = judgeFlight(course, out.plant, applied, true_params);
-  if (const auto& f = out.verdict.clearance.first_violation) {
+  if (tumbled_at) {
+    char what[160];
+    std::snprintf(what, sizeof what,
+                  "the vehicle tumbled at t = %.2f s (pitch reached 90 deg, where the model's "
+                  "Euler angles end): the flight stops at t = %.2f s",
+                  *tumbled_at, out.plant.t.back());
+    out.verdict.failures.insert(out.verdict.failures.begin(), what);
+    out.verdict.success = false;
+    out.verdict.tumbled_at_s = tumbled_at;
+  }
+  const int flown = static_cast<int>(out.steps.size());
+  if (const auto& f = out.verdict.clearance.first_violation; f && flown > 0) {
     // The sample at t ends the period [k T_s, (k + 1) T_s) that contains it (t = 0 is step 0).
-    const int k = std::clamp(static_cast<int>(std::ceil(f->t / dt - 1e-9)) - 1, 0, steps - 1);
+    const int k = std::clamp(static_cast<int>(std::ceil(f->t / dt - 1e-9)) - 1, 0, flown - 1);
     out.violation_input = out.steps[k].input_source;
   }
   return out;

@@ -47,18 +47,33 @@ Plant::Plant(const State& x0, const Params& theta, double dt, int substeps)
   rec_.x.push_back(x0);
 }
 
-void Plant::step(const Input& held, int held_substeps, const Input& u) {
+bool Plant::step(const Input& held, int held_substeps, const Input& u) {
   const double h = dt_ / substeps_;
+  // Times from integer counts, so they do not drift by accumulated rounding.
+  const auto time = [&](int s) {
+    return (static_cast<double>(steps_) + static_cast<double>(s + 1) / substeps_) * dt_;
+  };
+  period_.resize(substeps_);
+  State x = x_;
   for (int s = 0; s < substeps_; ++s) {
-    const Input& us = s < held_substeps ? held : u;
-    rec_.u.push_back(us);
-    x_ = discreteStep<double, double>(x_, us, theta_, h);
-    // Times from integer counts, so they do not drift by accumulated rounding.
-    t_ = (static_cast<double>(steps_) + static_cast<double>(s + 1) / substeps_) * dt_;
-    rec_.t.push_back(t_);
-    rec_.x.push_back(x_);
+    x = discreteStep<double, double>(x, s < held_substeps ? held : u, theta_, h);
+    if (!inModelDomain(x)) {
+      tumbled_at_ = time(s);
+      // The sample at t = 0 still gets the input applied after it (plant.csv's convention).
+      if (rec_.u.empty()) rec_.u.push_back(held_substeps > 0 ? held : u);
+      return false;
+    }
+    period_[s] = x;
   }
+  for (int s = 0; s < substeps_; ++s) {
+    rec_.u.push_back(s < held_substeps ? held : u);
+    rec_.t.push_back(time(s));
+    rec_.x.push_back(period_[s]);
+  }
+  x_ = x;
+  t_ = rec_.t.back();
   ++steps_;
+  return true;
 }
 
 State Sensor::measure(const State& x) {

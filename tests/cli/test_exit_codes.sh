@@ -93,6 +93,28 @@ assert isinstance(s["compute"]["fallbacks"], int) and s["seed"] == 3
 assert set(s["params_true"]) == set(s["params_estimated"]) and len(s["params_true"]) == 16  # model.md v2
 assert s["violation_input"] is None and s["control"]["estimate"] == "none"
 PY
+# A start spinning at pitch 89.9 deg tumbles out of the model in its first sub-step: a failed
+# flight with its files (one plant sample, finite), no report, exit 1; a pitch of 90 is bad input.
+python3 - "$C/default.json" "$tmp/tumble.json" "$tmp/pitch90.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["start"]["attitude_deg"], c["start"]["rates"] = [0, 89.9, 0], [0, 30, 0]
+json.dump(c, open(sys.argv[2], "w"))
+c["start"]["attitude_deg"], c["start"]["rates"] = [0, 90, 0], [0, 0, 0]
+json.dump(c, open(sys.argv[3], "w"))
+PY
+expect 1 "the vehicle tumbled at t = 0.01 s" -- "$Q" fly "$tmp/tumble.json" --out "$tmp/tumble"
+expect 2 "start.attitude_deg\[1\]: pitch 90 deg is not strictly between" -- "$Q" check "$tmp/pitch90.json"
+python3 - "$tmp/tumble" <<'PY' || fail=1
+import json, math, sys, os
+d = sys.argv[1]
+s = json.load(open(d + "/summary.json"))
+assert s["success"] is False and s["safe"] is False and abs(s["tumbled_at_s"] - 0.01) < 1e-12
+rows = open(d + "/plant.csv").read().split("\n")[1:-1]
+assert len(rows) == 1 and all(math.isfinite(float(v)) for v in rows[0].split(",")), rows
+assert len(open(d + "/steps.csv").read().split("\n")) == 2  # the header alone
+assert not os.path.exists(d + "/report.html")
+PY
 # Same seed, same flight, bit for bit.
 "$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --no-report --out "$tmp/f2" >/dev/null 2>&1
 cmp -s "$tmp/f/plant.csv" "$tmp/f2/plant.csv" || { echo "FAIL: same seed, different plant.csv"; fail=1; }

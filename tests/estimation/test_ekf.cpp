@@ -111,6 +111,42 @@ TEST(Ekf, RejectsNonFiniteMeasurements) {
   EXPECT_TRUE(ekf.update(State::Zero()));
 }
 
+// A prediction through pitch 90° (the Euler angles' singularity) is not taken: the filter is
+// lost, keeps its last finite estimate, and restarts from the next measurement in the domain.
+TEST(Ekf, APredictionOutOfTheModelLeavesItLostUntilAMeasurementRestartsIt) {
+  const Params th = nominalParams();
+  State x = State::Zero();
+  x[4] = 1.5;   // pitch, rad
+  x[10] = 5.0;  // pitch rate q, rad/s: 0.5 rad in one period
+  Ekf ekf(x, th, EkfOptions{}, 0.1);
+  ASSERT_TRUE(ekf.update(x));
+  const State before = ekf.state();
+  const AugMatrix P = ekf.covariance();
+  ekf.predict(hoverInput(th));
+  EXPECT_TRUE(ekf.lost());
+  EXPECT_EQ(ekf.state(), before);
+  EXPECT_EQ(ekf.covariance(), P);
+  ekf.predict(hoverInput(th));  // still lost: nothing changes
+  EXPECT_EQ(ekf.state(), before);
+  State beyond = x;
+  beyond[4] = 1.6;
+  EXPECT_FALSE(ekf.update(beyond));  // not a state of the model: rejected
+  EXPECT_TRUE(ekf.lost());
+  State y = State::Zero();
+  y[0] = 2.0;
+  EXPECT_TRUE(ekf.update(y));
+  EXPECT_FALSE(ekf.lost());
+  EXPECT_EQ(ekf.reinitialisations(), 1);
+  EXPECT_EQ(ekf.state(), y);
+  EXPECT_EQ(ekf.params(), th);
+  const AugMatrix& Q = ekf.covariance();
+  EXPECT_EQ(Q.bottomRightCorner(kNtheta, kNtheta), P.bottomRightCorner(kNtheta, kNtheta));
+  EXPECT_TRUE(Q.topRightCorner(kNx, kNtheta).isZero());
+  EXPECT_GT(Q.topLeftCorner(kNx, kNx).diagonal().minCoeff(), 0.0);
+  ekf.predict(hoverInput(th));
+  EXPECT_FALSE(ekf.lost());
+}
+
 TEST(Perturbation, DrawsWithinTheRangeAndLeavesGravity) {
   std::mt19937_64 rng(9);
   const Params nom = nominalParams();

@@ -265,6 +265,50 @@ TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
   }
 }
 
+// A solver whose "converged" plans hover until t = 0.3 s, then pitch the vehicle over: full
+// thrust on the front rotors, none on the back ones.
+class FlippingSolver : public OcpSolver {
+ public:
+  std::string name() const override { return "flipping"; }
+  SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
+                       const SolveRequest&) override {
+    SolveResult r;
+    r.status = SolveStatus::kSuccess;
+    r.solver_status = "flip";
+    Trajectory t = p.unpack(start.z);
+    for (Input& u : t.u)
+      u = p.t0() < 0.3 - 1e-9 ? Input::Constant(hoverThrust(nominalParams()))
+                              : Input(1.5, 1.5, 0, 0);
+    r.solution = start;
+    r.solution.z = p.pack(t);
+    return r;
+  }
+};
+
+// When the plant tumbles out of the model (pitch 90°) the flight stops after its last whole
+// period, is a failure that is not safe, and no non-finite number reached the rotors.
+TEST(ClosedLoop, AVehicleThatTumblesEndsTheFlightAsAnUnsafeFailure) {
+  const Course c = bundledCourse("default");
+  FlippingSolver solver;
+  const FlightResult r =
+      flyClosedLoop(c, c.vehicle.params, astarGuess(c), ClosedLoopOptions{}, solver);
+  ASSERT_TRUE(r.verdict.tumbled_at_s.has_value());
+  const int n = ClosedLoopOptions{}.plant_substeps;
+  const std::size_t flown = r.steps.size();
+  EXPECT_EQ(flown, 3u);  // pitched over within the period that starts at 0.3 s
+  EXPECT_GT(*r.verdict.tumbled_at_s, flown * c.timing.sample_time);
+  EXPECT_LE(*r.verdict.tumbled_at_s, (flown + 1) * c.timing.sample_time + 1e-12);
+  ASSERT_EQ(r.plant.x.size(), flown * n + 1);
+  ASSERT_EQ(r.plant.u.size(), flown * n);
+  for (const State& x : r.plant.x) EXPECT_TRUE(inModelDomain(x));
+  for (const Input& u : r.plant.u) EXPECT_TRUE(u.allFinite());
+  EXPECT_FALSE(r.verdict.success);
+  EXPECT_FALSE(r.verdict.safe());
+  ASSERT_FALSE(r.verdict.failures.empty());
+  EXPECT_NE(r.verdict.failures[0].find("tumbled"), std::string::npos) << r.verdict.failures[0];
+  EXPECT_EQ(r.violation_input, "plan");
+}
+
 TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
   const Course c = bundledCourse("rotated");
   IpoptSolver s1, s2;

@@ -81,14 +81,22 @@ class Ekf {
   /// x0, θ0: initial estimate (θ0 also the nominal for relative noise); dt: step [s].
   Ekf(const State& x0, const Params& theta0, const EkfOptions& options, double dt);
 
-  /// x⁻ = RK4(x, u, θ), θ⁻ = θ; P⁻ = F P Fᵀ + Q.
+  /// x⁻ = RK4(x, u, θ), θ⁻ = θ; P⁻ = F P Fᵀ + Q. A prediction that leaves the model's domain
+  /// (inModelDomain) or makes P non-finite is not taken: the filter is lost() until update().
   void predict(const Input& u);
   /// Measurement update with the full-state measurement y; returns false, changing nothing,
   /// when y has a non-finite entry or fails the χ² gate (the measurement is rejected). When the
   /// conditions are estimated, a measurement that fails the gate but passes it under a sudden
   /// change of them during the last step (covariance + G Σ Gᵀ, Σ from rotor_jump, wind_jump)
   /// is taken with that covariance: a fault detected (faultsDetected()).
+  /// A lost filter restarts from the next finite y in the model's domain: x = y with the
+  /// measurement covariance, θ and its covariance kept (a re-initialisation, counted). An
+  /// update whose result is non-finite is undone, and the filter is lost.
   bool update(const State& y);
+  /// Whether the estimate is not to be used: a prediction or update failed since the last
+  /// re-initialisation (the estimate is then the last good one).
+  bool lost() const { return lost_; }
+  int reinitialisations() const { return reinitialisations_; }
   /// The normalised innovation squared of the last update (NaN if y was not finite).
   double lastNis() const { return nis_; }
 
@@ -119,11 +127,11 @@ class Ekf {
   Eigen::Matrix<double, kNx, kNtheta> Jth_ = Eigen::Matrix<double, kNx, kNtheta>::Zero();
   int rejected_ = 0;
   int faults_detected_ = 0;
-  State last_rejected_ = State::Zero();
-  Eigen::Matrix<double, kNconditions, 1>
-      fault_sigma_;  // of the fault hypothesis, per condition  // innovation of the last rejected
-                     // measurement
+  State last_rejected_ = State::Zero();  // innovation of the last rejected measurement
+  Eigen::Matrix<double, kNconditions, 1> fault_sigma_;  // of the fault hypothesis, per condition
   int gated_in_a_row_ = 0;
+  bool lost_ = false;
+  int reinitialisations_ = 0;
   bool resync_ = false;  // taking every measurement after gate_patience rejections
   double nis_ = 0.0;
 };

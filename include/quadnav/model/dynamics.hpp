@@ -109,4 +109,10 @@ StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th)
   return dx;
 }
 
+/// Whether the model holds at x: every entry finite and the pitch strictly inside ±90°, where
+/// the ZYX Euler angles are singular (a state beyond it has tumbled out of the model).
+inline bool inModelDomain(const State& x) {
+  return x.allFinite() && std::abs(x[4]) < 1.5707963267948966;
+}
+
 }  // namespace quadnav

@@ -114,19 +114,22 @@ struct FlightResult {
   int max_consecutive_fallbacks = 0;
   int deadline_misses = 0;  ///< control steps whose compute exceeded T_s
   int reseeds = 0;
-  int measurements_rejected = 0;   ///< by the EKF's χ² gate or as non-finite
-  int faults_detected = 0;         ///< measurements taken as a sudden change of the conditions
-  int outliers = 0, dropouts = 0;  ///< injected by the fault options
-  double compute_total_s = 0.0;    ///< all control computation (the planner is added by the caller)
+  int measurements_rejected = 0;        ///< by the EKF's χ² gate or as non-finite
+  int faults_detected = 0;              ///< measurements taken as a sudden change of the conditions
+  int estimator_reinitialisations = 0;  ///< the EKF restarted from a measurement after it was lost
+  int outliers = 0, dropouts = 0;       ///< injected by the fault options
+  double compute_total_s = 0.0;  ///< all control computation (the planner is added by the caller)
   /// What produced the input of the control period in which the flight first left the box or
   /// entered an obstacle (StepLog::input_source: "plan", or the fallback's "track", "hold",
-  /// "hover"); empty when it never did.
+  /// "hover"), else of the period in which it tumbled; empty when it did neither.
   std::string violation_input;
 };
 
 /// Flies the course: the plant starts at the course's start state with `true_params`, the
 /// controller and the EKF from the course's vehicle parameters; `guess` seeds the first solve.
-/// Never stops early: a failed solve falls back and is counted.
+/// A failed solve falls back and is counted; the flight stops early only when the plant tumbles
+/// out of the model (FlightVerdict::tumbled_at_s), after its last whole control period. No
+/// non-finite input ever reaches the plant.
 FlightResult flyClosedLoop(const Course& course, const Params& true_params, const Trajectory& guess,
                            const ClosedLoopOptions& options, OcpSolver& solver);
 

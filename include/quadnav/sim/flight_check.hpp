@@ -20,6 +20,9 @@ struct FlightVerdict {
   double max_total_thrust = 0.0;       ///< max Σu [N]
   double total_thrust_excess = 0.0;    ///< max(0, max Σu − total_thrust_max) [N]
   int thrust_limit_steps = 0;          ///< control steps above the soft limit
+  std::optional<double> tumbled_at_s;  ///< when the vehicle tumbled out of the model (closed loop)
+  /// Inside the box, outside every obstacle and never tumbled: with success false, a safe failure.
+  bool safe() const { return clearance.collisionFree() && !tumbled_at_s; }
 };
 
 /// Judges a plant record on the course: inside the box and outside every un-inflated obstacle

@@ -32,14 +32,19 @@ struct PlantRecord {
 };
 
 /// The true vehicle: integrates spec/model.md with its own parameters, `substeps` RK4 steps per
-/// control period, the input held over the period.
+/// control period, the input held over the period. Its state must stay where the model holds:
+/// finite, pitch strictly inside ±90° (the singularity of the ZYX Euler angles).
 class Plant {
  public:
   Plant(const State& x0, const Params& theta, double dt, int substeps);
   /// Applies u for one control period and records every sub-step.
-  void step(const Input& u) { step(u, 0, u); }
-  /// Applies `held` for the first `held_substeps` sub-steps of the period, then u.
-  void step(const Input& held, int held_substeps, const Input& u);
+  bool step(const Input& u) { return step(u, 0, u); }
+  /// Applies `held` for the first `held_substeps` sub-steps of the period, then u. Returns false,
+  /// and leaves state and record at the period's start, when a sub-step leaves the model's
+  /// domain (the vehicle tumbled: tumbledAt() is that sub-step's time; in the first period the
+  /// record gets the input of the t = 0 sample).
+  bool step(const Input& held, int held_substeps, const Input& u);
+  double tumbledAt() const { return tumbled_at_; }
   int substeps() const { return substeps_; }
   const State& state() const { return x_; }
   double time() const { return t_; }
@@ -57,7 +62,9 @@ class Plant {
   int substeps_;
   double t_ = 0.0;
   int steps_ = 0;
+  double tumbled_at_ = -1.0;
   PlantRecord rec_;
+  std::vector<State> period_;  // the sub-steps of the period being integrated
 };
 
 /// Full-state measurement with additive Gaussian noise (deterministic for a seed).
