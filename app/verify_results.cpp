@@ -53,12 +53,12 @@ void printSummary(const std::vector<json>& lines) {
   if (ok < feasible)
     std::printf(
         "safe     %d of the %d failed flights stayed inside the box and outside every "
-        "obstacle\n",
+        "obstacle, and did not tumble\n",
         safe_failures, feasible - ok);
   if (unsafe > 0)
     std::printf(
-        "unsafe   %d flights left the box or hit an obstacle, %d of them while the fallback "
-        "flew\n",
+        "unsafe   %d flights left the box, hit an obstacle or tumbled, %d of them while the "
+        "fallback flew\n",
         unsafe, unsafe_fallback);
   if (!totals.empty())
     std::printf(
