@@ -107,8 +107,9 @@ endif()
 set_target_properties(quadnav_core PROPERTIES EXPORT_NAME quadnav)
 add_library(quadnav::quadnav ALIAS quadnav_core)
 
-# The IPOPT backend, its own target (the core library does not depend on IPOPT).
-add_library(quadnav_ipopt src/solvers/ipopt_solver.cpp)
+# The IPOPT backend and the solvers by name, their own target (the core library does not
+# depend on IPOPT).
+add_library(quadnav_ipopt src/solvers/ipopt_solver.cpp src/solvers/solver_factory.cpp)
 target_link_libraries(quadnav_ipopt PUBLIC quadnav_core PRIVATE PkgConfig::IPOPT)
 target_compile_options(quadnav_ipopt PRIVATE ${QUADNAV_WARNINGS})
 set_target_properties(quadnav_ipopt PROPERTIES EXPORT_NAME ipopt)

@@ -107,8 +107,7 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
 }
 
 std::string hessianFor(const ControlArgs& a) {
-  if (!a.hessian.empty()) return a.hessian;
-  return a.solver == "rti" ? "gauss-newton" : "exact";
+  return a.hessian.empty() ? defaultHessian(a.solver) : a.hessian;
 }
 
 void applyLogLevel(const ControlArgs& a) {
@@ -140,20 +139,12 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
                      " applies to the riccati, sqp and rti solvers (IPOPT: --ipopt "
                      "hessian_approximation=limited-memory)");
   try {
-    if (a.solver == "ipopt") return std::make_unique<IpoptSolver>(ipoptSettings(a));
-    const HessianApproximation h = hessianFor(a) == "gauss-newton"
-                                       ? HessianApproximation::kGaussNewton
-                                       : HessianApproximation::kExact;
     RiccatiOptions o;
-    o.hessian = h;
     for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
-    if (a.solver == "riccati") return std::make_unique<RiccatiSolver>(o);
     SqpOptions q;
-    q.hessian = h;
     for (const auto& kv : a.sqp) setSqpOption(q, kv);
-    if (a.solver == "sqp") return std::make_unique<SqpSolver>(q);
-    o.hessian = HessianApproximation::kExact;  // RTI's full solves; --hessian is for its steps
-    return std::make_unique<RtiSolver>(q, o);
+    return makeOcpSolver(a.solver, hessianFor(a), o, q,
+                         a.solver == "ipopt" ? ipoptSettings(a) : defaultIpoptSettings());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }

@@ -10,9 +10,7 @@
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/sim/flight_files.hpp"
 #include "quadnav/sim/plant.hpp"
-#include "quadnav/solvers/ipopt_solver.hpp"
-#include "quadnav/solvers/riccati_solver.hpp"
-#include "quadnav/solvers/sqp_solver.hpp"
+#include "quadnav/solvers/solver_factory.hpp"
 
 namespace quadnav::app {
 

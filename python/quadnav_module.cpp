@@ -14,9 +14,7 @@
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 #include "quadnav/sim/flight_files.hpp"
-#include "quadnav/solvers/ipopt_solver.hpp"
-#include "quadnav/solvers/riccati_solver.hpp"
-#include "quadnav/solvers/sqp_solver.hpp"
+#include "quadnav/solvers/solver_factory.hpp"
 
 namespace py = pybind11;
 
@@ -37,29 +35,15 @@ Course loadOrRaise(const std::function<Course()>& load) {
 
 // "" is the solver's default, as the program's --hessian: gauss-newton for rti, else exact.
 std::string hessianFor(const std::string& solver, const std::string& hessian) {
-  if (!hessian.empty()) return hessian;
-  return solver == "rti" ? "gauss-newton" : "exact";
+  return hessian.empty() ? defaultHessian(solver) : hessian;
 }
 
-std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& given) {
-  const std::string hessian = hessianFor(solver, given);
-  if (hessian != "exact" && hessian != "gauss-newton")
-    throw py::value_error("hessian must be 'exact' or 'gauss-newton', got '" + hessian + "'");
-  const HessianApproximation h =
-      hessian == "gauss-newton" ? HessianApproximation::kGaussNewton : HessianApproximation::kExact;
-  if (solver == "ipopt") {
-    if (hessian != "exact")
-      throw py::value_error("hessian='" + hessian + "' needs solver='riccati', 'sqp' or 'rti'");
-    return std::make_unique<IpoptSolver>();
+std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian) {
+  try {
+    return makeOcpSolver(solver, hessian);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(e.what());
   }
-  RiccatiOptions r;
-  r.hessian = h;
-  SqpOptions q;
-  q.hessian = h;
-  if (solver == "riccati") return std::make_unique<RiccatiSolver>(r);
-  if (solver == "sqp") return std::make_unique<SqpSolver>(q);
-  if (solver == "rti") return std::make_unique<RtiSolver>(q, RiccatiOptions{});
-  throw py::value_error("solver must be 'riccati', 'ipopt', 'sqp' or 'rti', got '" + solver + "'");
 }
 
 PlanResult planOrRaise(const Course& c, double resolution) {

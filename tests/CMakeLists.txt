@@ -23,6 +23,7 @@ add_executable(quadnav_tests
   solvers/test_riccati_solver.cpp
   solvers/test_stage_qp.cpp
   solvers/test_sqp_solver.cpp
+  solvers/test_solver_factory.cpp
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
   sim/test_faults.cpp
