@@ -59,6 +59,7 @@ Ekf::Spread Ekf::spread(int i) const {
 }
 
 void Ekf::predict(const Input& u) {
+  if (lost_) return;  // nothing to predict from until a measurement restarts the filter
   StateJacobian Jxu;
   ParamJacobian Jth;
   const State x = s_.head<kNx>();
@@ -68,7 +69,7 @@ void Ekf::predict(const Input& u) {
   F.topLeftCorner<kNx, kNx>() = Jxu.leftCols<kNx>();
   F.topRightCorner<kNx, kNtheta>() = Jth;
   AugMatrix P = F * P_ * F.transpose() + Q_;
-  if (lost_ || !inModelDomain(xn) || !P.allFinite()) {
+  if (!inModelDomain(xn) || !P.allFinite()) {
     lost_ = true;
     return;
   }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -88,7 +87,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     delayed_guess.u.erase(delayed_guess.u.begin(), delayed_guess.u.begin() + d);
   }
   Input previous_input = Input::Constant(hoverThrust(nominal));  // held under kMeasured
-  Params th_good = nominal;  // the last finite parameter estimate (for the fallbacks)
 
   FaultInjector faults(opt.faults, opt.seed, dt);
   State last_y = course.start.state();  // the last measurement delivered
@@ -101,7 +99,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   int consecutive = 0;
   std::vector<Input> applied;
   applied.reserve(steps);
-  std::optional<double> tumbled_at;  // when the plant left the model's domain
   out.steps.reserve(steps);
 
   for (int j = 0; j < steps; ++j) {
@@ -137,7 +134,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     if (entry.outlier) ++out.outliers;
     const State x_hat = opt.use_estimator ? ekf.state() : last_y;
     const Params th_hat = opt.use_estimator ? ekf.params() : nominal;
-    if (th_hat.allFinite()) th_good = th_hat;
     entry.x_est = ekf.state();
     entry.th_est = ekf.params();
     entry.th_std = ekf.paramStddev();
@@ -145,9 +141,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     // The state the new input will meet: x̂ predicted over the inputs already sent.
     State x_start = x_hat;
     for (const Input& up : pending) x_start = discreteStep<double, double>(x_start, up, th_hat, dt);
-    // An estimate the controller may use: the filter not lost, the prediction in the model.
-    const bool estimate_ok =
-        !(opt.use_estimator && ekf.lost()) && inModelDomain(x_start) && th_hat.allFinite();
+    // An estimate the controller may use: the filter not lost, the prediction in the model
+    // (the EKF never holds a non-finite θ̂).
+    const bool estimate_ok = !(opt.use_estimator && ekf.lost()) && inModelDomain(x_start);
     // After reseed_after failed steps in a row, drop the warm start: the next solve is cold
     // from a fresh guess (from the current state when the caller gives one).
     if (opt.reseed_after > 0 && consecutive > 0 && consecutive % opt.reseed_after == 0 &&
@@ -202,11 +198,11 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       ++plan_age;
       // A stabilising feedback on the estimate, never an open-loop replay: LQR about hover
       // with θ̂ tracks the last plan for a while, then brakes to and holds a point.
-      if (consecutive == 1 || !lqr) lqr = makeLqr(th_good, dt, lim);
+      if (consecutive == 1 || !lqr) lqr = makeLqr(th_hat, dt, lim);
       const bool track = have_plan && plan_age < opt.fallback_track_steps &&
                          plan_age < static_cast<int>(last_plan.u.size());
       if (!lqr || !estimate_ok) {
-        entry.u = hoverInput(th_good);
+        entry.u = hoverInput(th_hat);
         entry.input_source = "hover";
       } else if (track) {
         entry.u = lqr->track(x_start, last_plan.x[plan_age], last_plan.u[plan_age]);
@@ -228,10 +224,10 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
                                                    : "hover thrust"));
     }
     // The last guard before the rotors: a non-finite input (an overflow in the feedback) is
-    // replaced by the hover thrust of the last finite parameter estimate.
+    // replaced by the hover thrust.
     if (!entry.u.allFinite()) {
       log::warning("step " + std::to_string(j) + ": non-finite input, hover thrust instead");
-      entry.u = hoverInput(th_good);
+      entry.u = hoverInput(th_hat);
       entry.input_source = "hover";
     }
     entry.u = entry.u.cwiseMax(lim.thrust_min).cwiseMin(lim.thrust_max);
@@ -268,10 +264,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     plant.setRotors(faults.rotors(entry.t));
     if (!plant.step(held_input, held, u_plant)) {
       // The vehicle tumbled out of the model: the flight ends with the last whole period.
-      tumbled_at = plant.tumbledAt();
       out.violation_input = entry.input_source;
       log::warning("step " + std::to_string(j) + ": the vehicle tumbled (pitch ±90° at t = " +
-                   std::to_string(plant.tumbledAt()) + " s): the flight ends");
+                   std::to_string(*plant.tumbledAt()) + " s): the flight ends");
       break;
     }
     entry.deadline_miss = entry.step_time_s > dt;
@@ -288,17 +283,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   out.faults_detected = ekf.faultsDetected();
   out.estimator_reinitialisations = ekf.reinitialisations();
   applied.resize(out.steps.size());
-  out.verdict = judgeFlight(course, out.plant, applied, true_params);
-  if (tumbled_at) {
-    char what[160];
-    std::snprintf(what, sizeof what,
-                  "the vehicle tumbled at t = %.2f s (pitch reached 90 deg, where the model's "
-                  "Euler angles end): the flight stops at t = %.2f s",
-                  *tumbled_at, out.plant.t.back());
-    out.verdict.failures.insert(out.verdict.failures.begin(), what);
-    out.verdict.success = false;
-    out.verdict.tumbled_at_s = tumbled_at;
-  }
+  out.verdict = judgeFlight(course, out.plant, applied, true_params, plant.tumbledAt());
   const int flown = static_cast<int>(out.steps.size());
   if (const auto& f = out.verdict.clearance.first_violation; f && flown > 0) {
     // The sample at t ends the period [k T_s, (k + 1) T_s) that contains it (t = 0 is step 0).

@@ -15,8 +15,15 @@ std::string message(const char* f, double a, double b = 0.0, double c = 0.0) {
 }  // namespace
 
 FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
-                          const std::vector<Input>& applied, const Params& true_params) {
+                          const std::vector<Input>& applied, const Params& true_params,
+                          std::optional<double> tumbled_at) {
   FlightVerdict v;
+  v.tumbled_at_s = tumbled_at;
+  if (tumbled_at)
+    v.failures.push_back(
+        message("the vehicle tumbled at t = %.2f s (pitch reached 90 deg, where "
+                "the model's Euler angles end): the flight stops at t = %.2f s",
+                *tumbled_at, rec.t.empty() ? 0.0 : rec.t.back()));
   const double radius = course.true_vehicle.limits.radius;
   v.clearance = checkTrajectory(course, rec.t, rec.positions(), radius);
   if (const auto& f = v.clearance.first_violation) {

@@ -1,5 +1,6 @@
 #include "quadnav/sim/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -53,22 +54,22 @@ bool Plant::step(const Input& held, int held_substeps, const Input& u) {
   const auto time = [&](int s) {
     return (static_cast<double>(steps_) + static_cast<double>(s + 1) / substeps_) * dt_;
   };
-  period_.resize(substeps_);
+  const std::size_t start = rec_.x.size();
   State x = x_;
   for (int s = 0; s < substeps_; ++s) {
-    x = discreteStep<double, double>(x, s < held_substeps ? held : u, theta_, h);
+    rec_.u.push_back(s < held_substeps ? held : u);
+    x = discreteStep<double, double>(x, rec_.u.back(), theta_, h);
     if (!inModelDomain(x)) {
       tumbled_at_ = time(s);
-      // The sample at t = 0 still gets the input applied after it (plant.csv's convention).
-      if (rec_.u.empty()) rec_.u.push_back(held_substeps > 0 ? held : u);
+      // Back to the period's start; the sample at t = 0 keeps the input applied after it
+      // (plant.csv's convention).
+      rec_.u.resize(std::max<std::size_t>(start - 1, 1));
+      rec_.t.resize(start);
+      rec_.x.resize(start);
       return false;
     }
-    period_[s] = x;
-  }
-  for (int s = 0; s < substeps_; ++s) {
-    rec_.u.push_back(s < held_substeps ? held : u);
     rec_.t.push_back(time(s));
-    rec_.x.push_back(period_[s]);
+    rec_.x.push_back(x);
   }
   x_ = x;
   t_ = rec_.t.back();

@@ -27,8 +27,10 @@ struct FlightVerdict {
 
 /// Judges a plant record on the course: inside the box and outside every un-inflated obstacle
 /// at every sub-step (vehicle radius included), and |p − target|∞ ≤ ε for every sample with
-/// t ∈ [T_t, T_t + T_e]. `applied` are the inputs of the control steps, `true_params` the plant's.
+/// t ∈ [T_t, T_t + T_e]. `applied` are the inputs of the control steps, `true_params` the plant's;
+/// `tumbled_at`: the record ends where the plant tumbled out of the model then (a failure first).
 FlightVerdict judgeFlight(const Course& course, const PlantRecord& rec,
-                          const std::vector<Input>& applied, const Params& true_params);
+                          const std::vector<Input>& applied, const Params& true_params,
+                          std::optional<double> tumbled_at = std::nullopt);
 
 }  // namespace quadnav

@@ -1,5 +1,6 @@
 #pragma once
 // The simulated true vehicle, its perturbed parameters and its sensors.
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -44,7 +45,8 @@ class Plant {
   /// domain (the vehicle tumbled: tumbledAt() is that sub-step's time; in the first period the
   /// record gets the input of the t = 0 sample).
   bool step(const Input& held, int held_substeps, const Input& u);
-  double tumbledAt() const { return tumbled_at_; }
+  /// When a sub-step left the model's domain (empty while it has not).
+  std::optional<double> tumbledAt() const { return tumbled_at_; }
   int substeps() const { return substeps_; }
   const State& state() const { return x_; }
   double time() const { return t_; }
@@ -62,9 +64,8 @@ class Plant {
   int substeps_;
   double t_ = 0.0;
   int steps_ = 0;
-  double tumbled_at_ = -1.0;
+  std::optional<double> tumbled_at_;
   PlantRecord rec_;
-  std::vector<State> period_;  // the sub-steps of the period being integrated
 };
 
 /// Full-state measurement with additive Gaussian noise (deterministic for a seed).
