@@ -11,13 +11,45 @@ namespace {
 // Positions of the nonlinear variables (NonlinearHessian order: φ θ ψ p q r u1..u4).
 constexpr int kPhi = 0, kThe = 1, kPsi = 2, kP = 3, kQ = 4, kR = 5, kU1 = 6;
 
-// ∇²(νᵀ f)(y, u) on the nonlinear variables, block by block of the model.
-NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, const State& nu) {
+// The sines, cosines and tangent of a stage point's angles are computed once (as doubles) and
+// lifted to each AD type that passes through the point, with the chain rule std::sin etc. and
+// Eigen's AutoDiff would apply (the same arithmetic, so the results are those of the AD types'
+// own trigonometric functions).
+template <typename AD>
+AttitudeTrig<AD> liftTrig(const AttitudeTrig<double>& t, const AD& phi, const AD& the,
+                          const AD& psi) {
+  AttitudeTrig<AD> a;
+  a.sphi = AD(t.sphi, phi.derivatives() * t.cphi);
+  a.cphi = AD(t.cphi, phi.derivatives() * (-t.sphi));
+  a.sthe = AD(t.sthe, the.derivatives() * t.cthe);
+  a.cthe = AD(t.cthe, the.derivatives() * (-t.sthe));
+  a.tthe = AD(t.tthe, the.derivatives() * (1.0 / (t.cthe * t.cthe)));
+  a.spsi = AD(t.spsi, psi.derivatives() * t.cpsi);
+  a.cpsi = AD(t.cpsi, psi.derivatives() * (-t.spsi));
+  return a;
+}
+// sin and cos of the seed variable `var` (value v, sin s, cos c), as SecondOrder's sin and cos.
+template <int N>
+SecondOrder<N> soSin(const SecondOrder<N>& var, double s, double c) {
+  return SecondOrder<N>::apply(var, s, c, -s);
+}
+template <int N>
+SecondOrder<N> soCos(const SecondOrder<N>& var, double s, double c) {
+  return SecondOrder<N>::apply(var, c, -s, -c);
+}
+
+// ∇²(νᵀ f)(y, u) on the nonlinear variables, block by block of the model; `t` holds the
+// trigonometric values of y's angles.
+NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, const State& nu,
+                              const AttitudeTrig<double>& t) {
   NonlinearHessian H = NonlinearHessian::Zero();
   {  // Euler-angle rates: linear in the body rates, l = p ν₀ + q l_q(φ, θ) + r l_r(φ, θ).
     using S = SecondOrder<2>;
     const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
-    const S sphi = sin(phi), cphi = cos(phi), cthe = cos(the), tthe = tan(the);
+    const S sphi = soSin(phi, t.sphi, t.cphi), cphi = soCos(phi, t.sphi, t.cphi);
+    const S cthe = soCos(the, t.sthe, t.cthe);
+    const double sec2 = 1.0 + t.tthe * t.tthe;  // as SecondOrder's tan
+    const S tthe = S::apply(the, t.tthe, sec2, 2.0 * t.tthe * sec2);
     auto rateTerm = [&](double q, double r) {  // νᵀ d at p = 0 and the rates (q, r)
       const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(sphi, cphi, cthe, tthe, S(0.0), S(q), S(r));
       return d[0] * nu[kRoll] + d[1] * nu[kPitch] + d[2] * nu[kYaw];
@@ -34,8 +66,12 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   {  // Thrust acceleration: F a₁(φ, θ, ψ), linear in the total thrust F = η Σu (a₁: F = 1).
     using S = SecondOrder<3>;
     const double F = totalThrust<double, double>(u, th);
+    const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
+    const S psi = S::variable(y[kYaw], 2);
     const Eigen::Matrix<S, 3, 1> a = thrustAcceleration<S, double>(
-        S::variable(y[kRoll], 0), S::variable(y[kPitch], 1), S::variable(y[kYaw], 2), S(1.0), th);
+        soSin(phi, t.sphi, t.cphi), soCos(phi, t.sphi, t.cphi), soSin(the, t.sthe, t.cthe),
+        soCos(the, t.sthe, t.cthe), soSin(psi, t.spsi, t.cpsi), soCos(psi, t.spsi, t.cpsi), 1.0,
+        th);
     const S l1 = a[0] * nu[kVx] + a[1] * nu[kVy] + a[2] * nu[kVz];
     H.block<3, 3>(kPhi, kPhi) += F * l1.hessian();
     for (int i = 0; i < kNu; ++i) {
@@ -58,14 +94,16 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   return H;
 }
 
-// νᵀ ∂f/∂y at (y, u).
-State adjointOfState(const State& y, const Input& u, const Params& th, const State& nu) {
+// νᵀ ∂f/∂y at (y, u); `t` holds the trigonometric values of y's angles.
+State adjointOfState(const State& y, const Input& u, const Params& th, const State& nu,
+                     const AttitudeTrig<double>& t) {
   using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, kNx, 1>>;
   StateT<AD> ya;
   InputT<AD> ua;
   for (int i = 0; i < kNx; ++i) ya[i] = AD(y[i], kNx, i);
   for (int i = 0; i < kNu; ++i) ua[i] = AD(u[i], Eigen::Matrix<double, kNx, 1>::Zero());
-  const StateT<AD> f = dynamics<AD, double>(ya, ua, th);
+  const StateT<AD> f =
+      dynamics<AD, double>(ya, ua, th, liftTrig(t, ya[kRoll], ya[kPitch], ya[kYaw]));
   State out = State::Zero();
   for (int i = 0; i < kNx; ++i) out += nu[i] * f[i].derivatives();
   return out;
@@ -80,19 +118,22 @@ State discreteStepDerivatives(const State& x, const Input& u, const Params& th, 
   InputT<AD> ua;
   for (int i = 0; i < kNx; ++i) xa[i] = AD(x[i], kNx + kNu, i);
   for (int i = 0; i < kNu; ++i) ua[i] = AD(u[i], kNx + kNu, kNx + i);
-  auto f = [&th](const StateT<AD>& y, const InputT<AD>& v) {
-    return dynamics<AD, double>(y, v, th);
-  };
-  // rk4Step's arithmetic, keeping the stage points.
+  // rk4Step's arithmetic, keeping the stage points and their angles' trigonometric values.
   StateT<AD> y[4], k[4];
+  AttitudeTrig<double> trig[4];
+  auto f = [&](int j) {
+    trig[j] = AttitudeTrig<double>(y[j][kRoll].value(), y[j][kPitch].value(), y[j][kYaw].value());
+    return dynamics<AD, double>(y[j], ua, th,
+                                liftTrig(trig[j], y[j][kRoll], y[j][kPitch], y[j][kYaw]));
+  };
   y[0] = xa;
-  k[0] = f(y[0], ua);
+  k[0] = f(0);
   y[1] = xa + k[0] * (0.5 * h);
-  k[1] = f(y[1], ua);
+  k[1] = f(1);
   y[2] = xa + k[1] * (0.5 * h);
-  k[2] = f(y[2], ua);
+  k[2] = f(2);
   y[3] = xa + k[2] * h;
-  k[3] = f(y[3], ua);
+  k[3] = f(3);
   const StateT<AD> xn = xa + (k[0] + k[1] * 2.0 + k[2] * 2.0 + k[3]) * (h / 6.0);
   State out;
   for (int i = 0; i < kNx; ++i) {
@@ -105,18 +146,20 @@ State discreteStepDerivatives(const State& x, const Input& u, const Params& th, 
     for (int i = 0; i < kNx; ++i) yv[j][i] = y[j][i].value();
   State nu[4];
   nu[3] = (h / 6.0) * lambda;
-  nu[2] = (h / 3.0) * lambda + h * adjointOfState(yv[3], u, th, nu[3]);
-  nu[1] = (h / 3.0) * lambda + (0.5 * h) * adjointOfState(yv[2], u, th, nu[2]);
-  nu[0] = (h / 6.0) * lambda + (0.5 * h) * adjointOfState(yv[1], u, th, nu[1]);
+  nu[2] = (h / 3.0) * lambda + h * adjointOfState(yv[3], u, th, nu[3], trig[3]);
+  nu[1] = (h / 3.0) * lambda + (0.5 * h) * adjointOfState(yv[2], u, th, nu[2], trig[2]);
+  nu[0] = (h / 6.0) * lambda + (0.5 * h) * adjointOfState(yv[1], u, th, nu[1], trig[1]);
   // H = Σ_j W_jᵀ H_j W_j with W_j = ∂(nonlinear variables of (y_j, u))/∂(those of (x, u)).
-  H.setZero();
-  for (int j = 0; j < 4; ++j) {
+  // u is the same at every stage point, so W_j = [V_j; 0 I] with V_j its six rows of the angles
+  // and rates, and y_0 = x: W_0 = I.
+  H = stageHessian(yv[0], u, th, nu[0], trig[0]);
+  for (int j = 1; j < 4; ++j) {
     NonlinearHessian W = NonlinearHessian::Zero();
     for (int a = 0; a < 6; ++a)
       for (int b = 0; b < kNonlinearVars; ++b)
         W(a, b) = y[j][kNonlinearIndex[a]].derivatives()[kNonlinearIndex[b]];
     W.bottomRightCorner<kNu, kNu>().setIdentity();
-    const NonlinearHessian Hj = stageHessian(yv[j], u, th, nu[j]);
+    const NonlinearHessian Hj = stageHessian(yv[j], u, th, nu[j], trig[j]);
     const NonlinearHessian HW = Hj.lazyProduct(W);  // (GEMM kernels are slower at 10×10)
     H.noalias() += W.transpose().lazyProduct(HW);
   }

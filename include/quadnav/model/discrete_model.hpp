@@ -47,8 +47,10 @@ double discreteStepLagrangianHessian(const State& x, const Input& u, const Param
 /// 10×10), and each ∇²(ν_jᵀ f) taken block by block of the model (eulerRates,
 /// thrustAcceleration, angularAcceleration) by second-order AD over 2–3 variables (the first two
 /// blocks are linear in the body rates and in the total thrust: their curvature is taken over
-/// the angles only, the rates' and the thrust's cross terms are the angle gradients). Equal to
-/// discreteStepLagrangianHessian to rounding, about 4× faster (docs/benchmarks.md).
+/// the angles only, the rates' and the thrust's cross terms are the angle gradients). The sines,
+/// cosines and tangent of each stage point's angles are computed once for the three passes
+/// through it. Equal to discreteStepLagrangianHessian to rounding, about 5× faster
+/// (docs/benchmarks.md).
 State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
                               const State& lambda, StateJacobian& J, NonlinearHessian& H);
 

@@ -12,10 +12,12 @@ namespace quadnav {
 
 /// The trigonometric values of the ZYX angles that the blocks below use, computed once per
 /// evaluation of dynamics() (the blocks take them as arguments; thrustAcceleration also has a
-/// form on the angles, for its second derivatives over them).
+/// form on the angles, for its second derivatives over them). Default-constructed, the members
+/// are filled by the caller (derivative code that lifts one set of values to several AD types).
 template <typename T>
 struct AttitudeTrig {
   T sphi, cphi, sthe, cthe, tthe, spsi, cpsi;
+  AttitudeTrig() = default;
   AttitudeTrig(const T& phi, const T& the, const T& psi) {
     using std::cos;
     using std::sin;
@@ -39,13 +41,14 @@ Eigen::Matrix<T, 3, 1> eulerRates(const T& sphi, const T& cphi, const T& cthe, c
 }
 
 /// Thrust acceleration −(F/m)·R e_z (NED) of a total thrust F [N] at attitude (φ, θ, ψ), from
-/// the angles' sines and cosines.
-template <typename T, typename P>
+/// the angles' sines and cosines. F may have its own scalar type (a constant for derivatives
+/// over the angles alone).
+template <typename T, typename P, typename TF = T>
 Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& sphi, const T& cphi, const T& sthe,
-                                          const T& cthe, const T& spsi, const T& cpsi, const T& F,
+                                          const T& cthe, const T& spsi, const T& cpsi, const TF& F,
                                           const ParamsT<P>& th) {
   const P inv_m = P(1.0) / th[kMass];
-  const T F_m = F * inv_m;
+  const TF F_m = F * inv_m;
   Eigen::Matrix<T, 3, 1> a;
   a[0] = -F_m * (cphi * sthe * cpsi + sphi * spsi);
   a[1] = -F_m * (cphi * sthe * spsi - sphi * cpsi);
@@ -89,13 +92,14 @@ Eigen::Matrix<T, 3, 1> angularAcceleration(const T& p, const T& q, const T& r, c
 /// w = 0 it is the 9-parameter model term for term.
 /// T is the scalar of x and u, P that of θ (both may be automatic-differentiation types;
 /// P = double when θ is a constant). The result has the scalar type of x.
+/// `t` holds the trigonometric values of x's angles (the overload below computes them).
 template <typename T, typename P>
-StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th) {
+StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th,
+                   const AttitudeTrig<T>& t) {
   const P drag_m = th[kDrag] * (P(1.0) / th[kMass]);
   const T F = totalThrust<T, P>(u, th);
   StateT<T> dx;
   dx.template segment<3>(kPx) = x.template segment<3>(kVx);
-  const AttitudeTrig<T> t(x[kRoll], x[kPitch], x[kYaw]);
   dx.template segment<3>(kRoll) =
       eulerRates<T>(t.sphi, t.cphi, t.cthe, t.tthe, x[kRateP], x[kRateQ], x[kRateR]);
   const Eigen::Matrix<T, 3, 1> a =
@@ -107,6 +111,10 @@ StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th)
   dx.template segment<3>(kRateP) =
       angularAcceleration<T, P, T>(x[kRateP], x[kRateQ], x[kRateR], u, th);
   return dx;
+}
+template <typename T, typename P>
+StateT<T> dynamics(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>& th) {
+  return dynamics<T, P>(x, u, th, AttitudeTrig<T>(x[kRoll], x[kPitch], x[kYaw]));
 }
 
 /// Whether the model holds at x: every entry finite and the pitch strictly inside ±90°, where
