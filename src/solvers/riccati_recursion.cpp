@@ -63,15 +63,17 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     const RiccatiStage& n = st[k + 1];
     const auto A = s.J.leftCols<kNx>();
     const auto B = s.J.rightCols<kNv>();
-    const Eigen::Matrix<double, kNx, kNv> PB = n.P.lazyProduct(B);
-    const MatX PA = n.P.lazyProduct(A);
+    const Eigen::Matrix<double, kNx, kNw> PJ = n.P.lazyProduct(s.J);
+    const auto PA = PJ.leftCols<kNx>();
+    const auto PB = PJ.rightCols<kNv>();
     MatV Rb = s.H.bottomRightCorner<kNv, kNv>().selfadjointView<Eigen::Lower>();
     Rb.noalias() += B.transpose().lazyProduct(PB);
     Rb.diagonal().array() += delta;
     MatVX Sb = s.H.bottomLeftCorner<kNv, kNx>();
     Sb.noalias() += B.transpose().lazyProduct(PA);
-    MatX Qb = s.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
-    Qb.noalias() += A.transpose().lazyProduct(PA);
+    // Q̄ and P are symmetric: their lower triangles are formed, P's mirrored at the end.
+    MatX Qb = s.H.topLeftCorner<kNx, kNx>();
+    Qb.triangularView<Eigen::Lower>() += A.transpose().lazyProduct(PA);
     Qb.diagonal().array() += delta;
     const State v = n.P.lazyProduct(s.b) + n.p;
     s.llt.compute(Rb);
@@ -84,9 +86,9 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
     backSubstituteTransposed(L, s.K);
     s.K = -s.K;
     s.d = -cholSolve(L, s.g.tail<kNv>() + B.transpose().lazyProduct(v));
-    s.P = Qb;
-    s.P.noalias() -= Y.transpose().lazyProduct(Y);
-    s.P = 0.5 * (s.P + s.P.transpose()).eval();
+    s.P.triangularView<Eigen::Lower>() = Qb - Y.transpose().lazyProduct(Y);
+    for (int j = 1; j < kNx; ++j)
+      for (int i = 0; i < j; ++i) s.P(i, j) = s.P(j, i);
     s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + Sb.transpose().lazyProduct(s.d);
   }
   forwardSweep(st, N, dx0);
