@@ -150,18 +150,21 @@ State discreteStepDerivatives(const State& x, const Input& u, const Params& th, 
   nu[1] = (h / 3.0) * lambda + (0.5 * h) * adjointOfState(yv[2], u, th, nu[2], trig[2]);
   nu[0] = (h / 6.0) * lambda + (0.5 * h) * adjointOfState(yv[1], u, th, nu[1], trig[1]);
   // H = Σ_j W_jᵀ H_j W_j with W_j = ∂(nonlinear variables of (y_j, u))/∂(those of (x, u)).
-  // u is the same at every stage point, so W_j = [V_j; 0 I] with V_j its six rows of the angles
-  // and rates, and y_0 = x: W_0 = I.
+  // u is the same at every stage point, so W_j = [V_j; 0 I] with V_j the rows of the angles and
+  // rates, and y_0 = x: W_0 = I.
   H = stageHessian(yv[0], u, th, nu[0], trig[0]);
   for (int j = 1; j < 4; ++j) {
-    NonlinearHessian W = NonlinearHessian::Zero();
+    Eigen::Matrix<double, 6, kNonlinearVars> V;
     for (int a = 0; a < 6; ++a)
       for (int b = 0; b < kNonlinearVars; ++b)
-        W(a, b) = y[j][kNonlinearIndex[a]].derivatives()[kNonlinearIndex[b]];
-    W.bottomRightCorner<kNu, kNu>().setIdentity();
+        V(a, b) = y[j][kNonlinearIndex[a]].derivatives()[kNonlinearIndex[b]];
     const NonlinearHessian Hj = stageHessian(yv[j], u, th, nu[j], trig[j]);
-    const NonlinearHessian HW = Hj.lazyProduct(W);  // (GEMM kernels are slower at 10×10)
-    H.noalias() += W.transpose().lazyProduct(HW);
+    // H_j W_j, then W_jᵀ (H_j W_j): V's products plus the identity block's columns and rows
+    // (GEMM kernels are slower at these sizes than lazyProduct).
+    NonlinearHessian HW = Hj.leftCols<6>().lazyProduct(V);
+    HW.rightCols<kNu>() += Hj.rightCols<kNu>();
+    H.noalias() += V.transpose().lazyProduct(HW.topRows<6>());
+    H.bottomRows<kNu>() += HW.bottomRows<kNu>();
   }
   return out;
 }
