@@ -28,16 +28,6 @@ AttitudeTrig<AD> liftTrig(const AttitudeTrig<double>& t, const AD& phi, const AD
   a.cpsi = AD(t.cpsi, psi.derivatives() * (-t.spsi));
   return a;
 }
-// sin and cos of the seed variable `var` (value v, sin s, cos c), as SecondOrder's sin and cos.
-template <int N>
-SecondOrder<N> soSin(const SecondOrder<N>& var, double s, double c) {
-  return SecondOrder<N>::apply(var, s, c, -s);
-}
-template <int N>
-SecondOrder<N> soCos(const SecondOrder<N>& var, double s, double c) {
-  return SecondOrder<N>::apply(var, c, -s, -c);
-}
-
 // ∇²(νᵀ f)(y, u) on the nonlinear variables, block by block of the model; `t` holds the
 // trigonometric values of y's angles.
 NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, const State& nu,
@@ -46,10 +36,8 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
   {  // Euler-angle rates: linear in the body rates, l = p ν₀ + q l_q(φ, θ) + r l_r(φ, θ).
     using S = SecondOrder<2>;
     const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
-    const S sphi = soSin(phi, t.sphi, t.cphi), cphi = soCos(phi, t.sphi, t.cphi);
-    const S cthe = soCos(the, t.sthe, t.cthe);
-    const double sec2 = 1.0 + t.tthe * t.tthe;  // as SecondOrder's tan
-    const S tthe = S::apply(the, t.tthe, sec2, 2.0 * t.tthe * sec2);
+    const S sphi = sinOf(phi, t.sphi, t.cphi), cphi = cosOf(phi, t.sphi, t.cphi);
+    const S cthe = cosOf(the, t.sthe, t.cthe), tthe = tanOf(the, t.tthe);
     auto rateTerm = [&](double q, double r) {  // νᵀ d at p = 0 and the rates (q, r)
       const Eigen::Matrix<S, 3, 1> d = eulerRates<S>(sphi, cphi, cthe, tthe, S(0.0), S(q), S(r));
       return d[0] * nu[kRoll] + d[1] * nu[kPitch] + d[2] * nu[kYaw];
@@ -69,8 +57,8 @@ NonlinearHessian stageHessian(const State& y, const Input& u, const Params& th, 
     const S phi = S::variable(y[kRoll], 0), the = S::variable(y[kPitch], 1);
     const S psi = S::variable(y[kYaw], 2);
     const Eigen::Matrix<S, 3, 1> a = thrustAcceleration<S, double>(
-        soSin(phi, t.sphi, t.cphi), soCos(phi, t.sphi, t.cphi), soSin(the, t.sthe, t.cthe),
-        soCos(the, t.sthe, t.cthe), soSin(psi, t.spsi, t.cpsi), soCos(psi, t.spsi, t.cpsi), 1.0,
+        sinOf(phi, t.sphi, t.cphi), cosOf(phi, t.sphi, t.cphi), sinOf(the, t.sthe, t.cthe),
+        cosOf(the, t.sthe, t.cthe), sinOf(psi, t.spsi, t.cpsi), cosOf(psi, t.spsi, t.cpsi), 1.0,
         th);
     const S l1 = a[0] * nu[kVx] + a[1] * nu[kVy] + a[2] * nu[kVz];
     H.block<3, 3>(kPhi, kPhi) += F * l1.hessian();
