@@ -37,6 +37,13 @@ Course generateCourse(std::uint64_t seed, const GeneratorOptions& opt) {
   c.target.tolerance = 0.1;
   c.min_gap = opt.min_gap;
   const double z_ceiling = c.box.minZ();
+  // The gap of two obstacles is at least that of their circumscribed circles: only pairs whose
+  // circles are closer than min_gap need the exact gap (720 boundary samples).
+  auto apart = [&](const EllipticCylinder& a, const EllipticCylinder& b) {
+    const double circles =
+        (a.center - b.center).norm() - a.semi_axes.maxCoeff() - b.semi_axes.maxCoeff();
+    return circles >= opt.min_gap || ellipseGap(a, b) >= opt.min_gap;
+  };
   for (int i = 0, tries = 0; i < opt.obstacles && tries < 2000; ++tries) {
     EllipticCylinder o;
     const Eigen::Vector3d q(U(-h[0] + 1.3, h[0] - 1.3), U(-h[1], h[1]), 0.0);
@@ -50,7 +57,7 @@ Course generateCourse(std::uint64_t seed, const GeneratorOptions& opt) {
     o.top_z = flyable ? c.box.maxZ() - U(0.35, 0.65) * (c.box.maxZ() - z_ceiling) : z_ceiling - 1.0;
     bool ok =
         o.signedDistance(c.start.position) >= 0.5 && o.signedDistance(c.target.position) >= 0.5;
-    for (const auto& other : c.obstacles) ok = ok && ellipseGap(o, other) >= opt.min_gap;
+    for (const auto& other : c.obstacles) ok = ok && apart(o, other);
     if (!ok) continue;
     c.obstacles.push_back(o);
     ++i;
