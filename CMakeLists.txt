@@ -30,6 +30,7 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 
 # -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
@@ -77,6 +78,7 @@ add_library(quadnav_core
   src/solvers/riccati_iterate_sqp.cpp
   src/solvers/riccati_iterate_layout.cpp
   src/solvers/riccati_solver.cpp
+  src/solvers/stage_pool.cpp
   src/solvers/stage_qp.cpp
   src/solvers/sqp_solver.cpp
   src/report/files.cpp
@@ -95,7 +97,7 @@ add_library(quadnav_core
 )
 target_include_directories(quadnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(quadnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(quadnav_core PRIVATE ${QUADNAV_WARNINGS})
 if(QUADNAV_NATIVE)
   # Eigen's fixed-size types are aligned for the widest vectors the compiler may use (16 bytes

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Whole closed loop (A* + NMPC steps + EKF) on the bundled courses, 20 % perturbation, default
-# noise, one core, each solver in the same run; prints min / median / max of the compute
-# figures over the seeds and the ratio of the median total compute to IPOPT's.
+# noise, one core (or CORES), each solver in the same run; prints min / median / max of the
+# compute figures over the seeds and the ratio of the median total compute to IPOPT's.
 # Run: bench/bench_closed_loop.sh [path/to/quadnav] [seeds...]   (default seeds 1..5)
 # Extra options for every flight: FLY_OPTIONS="--delay 1" bench/bench_closed_loop.sh ...
 # SOLVERS="riccati ipopt" (the default) selects the solvers (also sqp, rti).
+# RICCATI_OPTIONS="threads=2" passes --riccati options to the riccati and rti flights alone;
+# CORES=0,1 lets the flights use those cores (default: core 1 alone).
 set -euo pipefail
 Q=$(realpath "${1:-build/quadnav}"); shift || true
 cd "$(dirname "$0")/.."
@@ -17,9 +19,13 @@ printf '%-9s %-8s %-8s %-22s %-20s %-20s %-20s %-10s %s\n' course solver success
 for c in default rotated flyover narrow10 maze; do
   for sv in $solvers; do
     for s in $seeds; do
+      extra=()
+      if [[ $sv == riccati || $sv == rti ]]; then
+        for kv in ${RICCATI_OPTIONS:-}; do extra+=(--riccati "$kv"); done
+      fi
       # shellcheck disable=SC2086
-      taskset -c 1 "$Q" fly "courses/$c.json" --perturb 0.2 --seed "$s" --solver "$sv" \
-        ${FLY_OPTIONS:-} --no-report --out "$tmp/$c-$sv-$s" >/dev/null 2>&1 || true
+      taskset -c "${CORES:-1}" "$Q" fly "courses/$c.json" --perturb 0.2 --seed "$s" --solver "$sv" \
+        ${FLY_OPTIONS:-} "${extra[@]}" --no-report --out "$tmp/$c-$sv-$s" >/dev/null 2>&1 || true
     done
   done
   python3 - "$tmp" "$c" "$solvers" $seeds <<'PY'

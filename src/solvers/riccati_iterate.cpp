@@ -33,17 +33,17 @@ void Iterate::reserve(int N, int rows) {
 
 bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
   const int N = N_;
-  bool finite = true;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     Stage& s = st_[k];
     ocp.costDerivatives(k, s.w, s.grad, s.hdiag);
     s.Hl.setZero();
     s.Hl.diagonal() = s.hdiag;
+    bool finite = true;
     if (k < N) {
       s.F = hessian == HessianApproximation::kExact
                 ? ocp.dynamicsDerivatives(s.w, st_[k + 1].lambda, s.J, s.Hl)
                 : ocp.dynamicsJacobian(s.w, s.J);
-      finite = finite && s.F.allFinite() && s.J.allFinite();
+      finite = s.F.allFinite() && s.J.allFinite();
     }
     if (s.m > 0) {
       if (hessian == HessianApproximation::kExact) {
@@ -55,29 +55,32 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       }
       finite = finite && s.c.head(s.m).allFinite() && s.C.topRows(s.m).allFinite();
     }
-    finite = finite && s.grad.allFinite() && s.Hl.allFinite();
-  }
+    s.finite = finite && s.grad.allFinite() && s.Hl.allFinite();
+  });
+  bool finite = true;
+  for (int k = 0; k <= N; ++k) finite = finite && st_[k].finite;
   return finite;
 }
 
 Errors Iterate::errors(double mu) const {
   const int N = N_;
-  Errors e;
-  double mult_sum = 0.0, bound_sum = 0.0;
-  int mult_n = 0, bound_n = 0;
-  auto pair = [&](double z, double d) {
-    e.compl0 = std::max(e.compl0, z * d);
-    e.complMu = std::max(e.complMu, std::abs(z * d - mu));
-    bound_sum += z;
-    ++bound_n;
-  };
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
+    // (Locals, stored at the end: a reference into the stage would be re-read at every step.)
+    Errors e;
+    double mult_sum = 0.0, bound_sum = 0.0;
+    int mult_n = 0, bound_n = 0;
+    auto pair = [&](double z, double d) {
+      e.compl0 = std::max(e.compl0, z * d);
+      e.complMu = std::max(e.complMu, std::abs(z * d - mu));
+      bound_sum += z;
+      ++bound_n;
+    };
     StageVector r = s.grad - s.zl + s.zu;
     r.head<kNx>() -= s.lambda;
     if (k < N) {
-      r.noalias() += s.J.transpose() * st_[k + 1].lambda;
-      e.primal = std::max(e.primal, (s.F - st_[k + 1].w.head<kNx>()).cwiseAbs().maxCoeff());
+      r.noalias() += s.J.transpose().lazyProduct(st_[k + 1].lambda);
+      e.primal = (s.F - st_[k + 1].w.head<kNx>()).cwiseAbs().maxCoeff();
     }
     if (s.m > 0) r.noalias() += s.C.topRows(s.m).transpose() * s.y.head(s.m);
     for (int i = 0; i < kNw; ++i) {
@@ -95,6 +98,25 @@ Errors Iterate::errors(double mu) const {
     }
     mult_sum += s.lambda.lpNorm<1>();
     mult_n += kNx;
+    s.part.errors = e;
+    s.part.sum[0] = mult_sum;
+    s.part.sum[1] = bound_sum;
+    s.part.count[0] = mult_n;
+    s.part.count[1] = bound_n;
+  });
+  Errors e;
+  double mult_sum = 0.0, bound_sum = 0.0;
+  int mult_n = 0, bound_n = 0;
+  for (int k = 0; k <= N; ++k) {
+    const Stage::Part& p = st_[k].part;
+    e.primal = std::max(e.primal, p.errors.primal);
+    e.dual = std::max(e.dual, p.errors.dual);
+    e.compl0 = std::max(e.compl0, p.errors.compl0);
+    e.complMu = std::max(e.complMu, p.errors.complMu);
+    mult_sum += p.sum[0];
+    bound_sum += p.sum[1];
+    mult_n += p.count[0];
+    bound_n += p.count[1];
   }
   // IPOPT's scaling of the overall error (s_max = 100).
   constexpr double s_max = 100.0;
@@ -107,7 +129,7 @@ Errors Iterate::errors(double mu) const {
 
 void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
   const int N = N_;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
     RiccatiStage& q = kkt[k];
     q.H = s.Hl;
@@ -162,12 +184,11 @@ void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
       q.J = s.J;
       q.b = s.F - st_[k + 1].w.head<kNx>();
     }
-  }
+  });
 }
 
 void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
-  const int N = N_;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     Stage& s = st_[k];
     const StageVector& dw = kkt[k].dw;
     s.dlambda = kkt[k].lambda - s.lambda;
@@ -198,16 +219,16 @@ void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
       // ∇_s L = 0 of the linearisation: y⁺ = v_u⁺ − v_l⁺.
       s.dy[i] = ynew - s.y[i];
     }
-  }
+  });
 }
 
 double Iterate::maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) const {
-  double a = 1.0;
-  auto limit = [&](double dist, double step) {
-    if (step < 0.0) a = std::min(a, -tau * dist / step);
-  };
-  for (int k = 0; k <= N_; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
+    double a = 1.0;
+    auto limit = [&](double dist, double step) {
+      if (step < 0.0) a = std::min(a, -tau * dist / step);
+    };
     const StageVector& dw = kkt[k].dw;
     for (int i = 0; i < kNw; ++i) {
       if (s.has_lo[i]) limit(s.w[i] - s.lo[i], dw[i]);
@@ -217,17 +238,20 @@ double Iterate::maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) 
       if (s.row_lo[i]) limit(s.s[i] - s.rl[i], s.ds[i]);
       if (s.row_hi[i]) limit(s.ru[i] - s.s[i], -s.ds[i]);
     }
-  }
+    s.part.sum[0] = a;
+  });
+  double a = 1.0;
+  for (int k = 0; k <= N_; ++k) a = std::min(a, st_[k].part.sum[0]);
   return a;
 }
 
 double Iterate::maxDualStep(double tau) const {
-  double a = 1.0;
-  auto limit = [&](double z, double dz) {
-    if (dz < 0.0) a = std::min(a, -tau * z / dz);
-  };
-  for (int k = 0; k <= N_; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
+    double a = 1.0;
+    auto limit = [&](double z, double dz) {
+      if (dz < 0.0) a = std::min(a, -tau * z / dz);
+    };
     for (int i = 0; i < kNw; ++i) {
       if (s.has_lo[i]) limit(s.zl[i], s.dzl[i]);
       if (s.has_hi[i]) limit(s.zu[i], s.dzu[i]);
@@ -236,7 +260,10 @@ double Iterate::maxDualStep(double tau) const {
       if (s.row_lo[i]) limit(s.vl[i], s.dvl[i]);
       if (s.row_hi[i]) limit(s.vu[i], s.dvu[i]);
     }
-  }
+    s.part.sum[0] = a;
+  });
+  double a = 1.0;
+  for (int k = 0; k <= N_; ++k) a = std::min(a, st_[k].part.sum[0]);
   return a;
 }
 
@@ -259,50 +286,61 @@ double barrierTerm(const Stage& s, const StageVector& w, const Eigen::VectorXd& 
 bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
                     const std::vector<RiccatiStage>& kkt, double& theta, double& phi) {
   const int N = N_;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     Stage& s = st_[k];
     s.w_t = s.w + alpha * kkt[k].dw;
     for (int i = 0; i < kNw; ++i)
       if (s.fixed[i]) s.w_t[i] = s.w[i];
     s.s_t.head(s.m) = s.s.head(s.m) + alpha * s.ds.head(s.m);
-  }
-  theta = 0.0;
-  phi = 0.0;
-  for (int k = 0; k <= N; ++k) {
+  });
+  // Each stage's terms, then their sums in stage order (the same for any thread count).
+  eachStage([&](int k) {
     Stage& s = st_[k];
-    phi += ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
-    if (k < N) theta += (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
+    s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
+    if (k < N) s.part.sum[1] = (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
     if (s.m > 0) {
       ocp.rowValues(k, s.w_t, s.c_t.data());
-      theta += (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
+      s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
     }
-  }
+  });
+  sumMeasures(theta, phi);
   return std::isfinite(theta) && std::isfinite(phi);
+}
+
+void Iterate::sumMeasures(double& theta, double& phi) const {
+  theta = 0.0;
+  phi = 0.0;
+  for (int k = 0; k <= N_; ++k) {
+    const Stage& s = st_[k];
+    phi += s.part.sum[0];
+    if (k < N_) theta += s.part.sum[1];
+    if (s.m > 0) theta += s.part.sum[2];
+  }
 }
 
 void Iterate::measures(double mu, double& theta, double& phi) const {
   const int N = N_;
-  theta = 0.0;
-  phi = 0.0;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
-    phi += barrierTerm(s, s.w, s.s, mu);
-    if (k < N) theta += (s.F - st_[k + 1].w.head<kNx>()).lpNorm<1>();
-    if (s.m > 0) theta += (s.c.head(s.m) - s.s.head(s.m)).lpNorm<1>();
-  }
+    s.part.sum[0] = barrierTerm(s, s.w, s.s, mu);
+    if (k < N) s.part.sum[1] = (s.F - st_[k + 1].w.head<kNx>()).lpNorm<1>();
+    if (s.m > 0) s.part.sum[2] = (s.c.head(s.m) - s.s.head(s.m)).lpNorm<1>();
+  });
+  sumMeasures(theta, phi);
 }
 
 double Iterate::objective(const StageOcp& ocp) const {
+  eachStage([&](int k) { st_[k].part.sum[0] = ocp.cost(k, st_[k].w); });
   double f = 0.0;
-  for (int k = 0; k <= N_; ++k) f += ocp.cost(k, st_[k].w);
+  for (int k = 0; k <= N_; ++k) f += st_[k].part.sum[0];
   return f;
 }
 
 double Iterate::barrierSlope(double mu, const std::vector<RiccatiStage>& kkt) const {
-  double d = 0.0;
-  for (int k = 0; k <= N_; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
     const StageVector& dw = kkt[k].dw;
+    double d = 0.0;
     for (int i = 0; i < kNw; ++i) {
       if (!s.free[i]) continue;
       d += s.grad[i] * dw[i];
@@ -313,13 +351,16 @@ double Iterate::barrierSlope(double mu, const std::vector<RiccatiStage>& kkt) co
       if (s.row_lo[i]) d -= mu * s.ds[i] / (s.s[i] - s.rl[i]);
       if (s.row_hi[i]) d += mu * s.ds[i] / (s.ru[i] - s.s[i]);
     }
-  }
+    s.part.sum[0] = d;
+  });
+  double d = 0.0;
+  for (int k = 0; k <= N_; ++k) d += st_[k].part.sum[0];
   return d;
 }
 
 void Iterate::accept(double alpha, double alpha_z, double mu,
                      const std::vector<RiccatiStage>& kkt) {
-  for (int k = 0; k <= N_; ++k) {
+  eachStage([&](int k) {
     Stage& s = st_[k];
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) s.w[i] += alpha * kkt[k].dw[i];
@@ -334,14 +375,19 @@ void Iterate::accept(double alpha, double alpha_z, double mu,
       if (s.has_lo[i]) s.zl[i] = safeguard(s.zl[i] + alpha_z * s.dzl[i], s.w[i] - s.lo[i], mu);
       if (s.has_hi[i]) s.zu[i] = safeguard(s.zu[i] + alpha_z * s.dzu[i], s.hi[i] - s.w[i], mu);
     }
-  }
+  });
 }
 
 double Iterate::relativeStepSize(const std::vector<RiccatiStage>& kkt) const {
-  double r = 0.0;
-  for (int k = 0; k <= N_; ++k)
+  eachStage([&](int k) {
+    const Stage& s = st_[k];
+    double r = 0.0;
     for (int i = 0; i < kNw; ++i)
-      if (st_[k].free[i]) r = std::max(r, std::abs(kkt[k].dw[i]) / (1.0 + std::abs(st_[k].w[i])));
+      if (s.free[i]) r = std::max(r, std::abs(kkt[k].dw[i]) / (1.0 + std::abs(s.w[i])));
+    s.part.sum[0] = r;
+  });
+  double r = 0.0;
+  for (int k = 0; k <= N_; ++k) r = std::max(r, st_[k].part.sum[0]);
   return r;
 }
 

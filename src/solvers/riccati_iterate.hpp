@@ -9,9 +9,20 @@
 #include "quadnav/solvers/nlp.hpp"
 #include "quadnav/solvers/riccati_recursion.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/stage_pool.hpp"
 #include "quadnav/solvers/stage_qp.hpp"
 
 namespace quadnav::riccati {
+
+/// Errors of the current iterate (IPOPT's definitions, unscaled unless named).
+struct Errors {
+  double primal = 0.0;    ///< max |F − x⁺|, |c − s|
+  double dual = 0.0;      ///< max |∇_w L|, |∇_s L|
+  double compl0 = 0.0;    ///< max complementarity
+  double complMu = 0.0;   ///< max |complementarity − μ|
+  double scaled0 = 0.0;   ///< IPOPT's overall error E_0 (dual and compl. scaled by s_d, s_c)
+  double scaledMu = 0.0;  ///< E_μ
+};
 
 /// One stage k: variables w = (x, v) with bounds, general rows c(w) = s with slack bounds,
 /// the multipliers (λ of the dynamics into k, y of the rows, z of the bounds, v of the slacks).
@@ -38,22 +49,24 @@ struct Stage {
   // Line-search trial.
   StageVector w_t = StageVector::Zero();
   Eigen::VectorXd s_t, c_t;
-};
-
-/// Errors of the current iterate (IPOPT's definitions, unscaled unless named).
-struct Errors {
-  double primal = 0.0;    ///< max |F − x⁺|, |c − s|
-  double dual = 0.0;      ///< max |∇_w L|, |∇_s L|
-  double compl0 = 0.0;    ///< max complementarity
-  double complMu = 0.0;   ///< max |complementarity − μ|
-  double scaled0 = 0.0;   ///< IPOPT's overall error E_0 (dual and compl. scaled by s_d, s_c)
-  double scaledMu = 0.0;  ///< E_μ
+  bool finite = true;  // evaluate(): every value finite
+  // This stage's share of a loop's sums and extrema (the loops over the stages run in parallel;
+  // the shares are combined in stage order, the same for any thread count).
+  struct Part {
+    Errors errors;
+    double sum[3] = {0.0, 0.0, 0.0};
+    int count[2] = {0, 0};
+  };
+  mutable Part part;
 };
 
 class Iterate {
  public:
   /// Sizes every stage for N intervals and `rows` rows per stage (no allocation when smaller).
   void reserve(int N, int rows);
+  /// Runs the loops over the stages on `pool` (null: on the caller's thread); results are the
+  /// same, bit for bit. The pool outlives the iterate's use of it.
+  void setPool(StagePool* pool) { pool_ = pool; }
   /// The starting point from `start` (flat layout): x_0 = x̂ (or the start's own x_0 with
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
   void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
@@ -111,9 +124,21 @@ class Iterate {
   double costSlope(const std::vector<QpStage>& qp) const;
 
  private:
+  template <class F>
+  void eachStage(F&& f) const {
+    if (pool_) {
+      pool_->forEach(N_ + 1, f);
+    } else {
+      for (int k = 0; k <= N_; ++k) f(k);
+    }
+  }
+  // θ and φ from the stages' shares of measures() or trial().
+  void sumMeasures(double& theta, double& phi) const;
+
   std::vector<Stage> st_;
   int N_ = 0;
   int rows_ = -1;
+  StagePool* pool_ = nullptr;
 };
 
 }  // namespace quadnav::riccati

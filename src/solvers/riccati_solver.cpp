@@ -9,6 +9,7 @@
 
 #include "option_text.hpp"
 #include "quadnav/common/log.hpp"
+#include "quadnav/solvers/stage_pool.hpp"
 #include "riccati_iterate.hpp"
 
 namespace quadnav {
@@ -33,6 +34,7 @@ constexpr double kDeltaIncFirst = 100;  // perturb_inc_fact_first
 constexpr double kDeltaInc = 8;         // perturb_inc_fact
 constexpr double kDeltaDec = 1.0 / 3;   // perturb_dec_fact
 constexpr double kRefineBelowMu = 1e-6;
+constexpr int kMaxThreads = 64;
 
 struct FilterEntry {
   double theta, phi;
@@ -65,20 +67,30 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
     o.acceptable_iter = ot::wholeNumber(flag, kv, 0);
     return;
   }
+  if (key == "threads") {
+    o.threads = ot::wholeNumber(flag, kv, 1);
+    if (o.threads > kMaxThreads)
+      throw std::invalid_argument(flag + " " + text + ": at most " + std::to_string(kMaxThreads) +
+                                  " threads");
+    return;
+  }
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
                               "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
-                              "bound_push, warm_bound_push)");
+                              "bound_push, warm_bound_push, threads)");
 }
 
 struct RiccatiSolver::Workspace {
+  explicit Workspace(int threads) : pool(threads) {}
   riccati::Iterate it, backup;
   std::vector<RiccatiStage> kkt, residual;
   std::vector<FilterEntry> filter;
+  StagePool pool;
 };
 
 RiccatiSolver::RiccatiSolver(RiccatiOptions options)
-    : options_(options), ws_(std::make_unique<Workspace>()) {}
+    : options_(options),
+      ws_(std::make_unique<Workspace>(std::clamp(options.threads, 1, kMaxThreads))) {}
 
 RiccatiSolver::~RiccatiSolver() = default;
 
@@ -87,6 +99,7 @@ void RiccatiSolver::reserve(const MultipleShootingProblem& problem) {
   const int N = ocp.horizon();
   Workspace& ws = *ws_;
   ws.it.reserve(N, ocp.rowCapacity());
+  ws.it.setPool(ws.pool.threads() > 1 ? &ws.pool : nullptr);
   if (static_cast<int>(ws.kkt.size()) < N + 1) {
     ws.kkt.resize(N + 1);
     ws.residual.resize(N + 1);
@@ -175,12 +188,12 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     it.condense(mu, ws.kkt);
     const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
     delta = 0.0;
-    int bad = riccatiSolve(ws.kkt, N, dx0, 0.0);
+    int bad = riccatiSolve(ws.kkt, N, dx0, 0.0, &ws.pool);
     if (bad >= 0) {
       delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
       for (;;) {
         ++stats_.inertia_corrections;
-        bad = riccatiSolve(ws.kkt, N, dx0, delta);
+        bad = riccatiSolve(ws.kkt, N, dx0, delta, &ws.pool);
         if (bad < 0) break;
         delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
         if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");

@@ -163,6 +163,35 @@ TEST(RiccatiSolver, SolvesAreRepeatableBitForBit) {
   EXPECT_EQ(a.result.solution.z, b.result.solution.z);
 }
 
+// The stage-parallel loops change nothing: a cold and a warm solve with 1 and 3 threads give
+// the same iterations and the same point, bit for bit.
+TEST(RiccatiSolver, ThreadsChangeNoResultBitForBit) {
+  const Course c = bundledCourse("narrow10");
+  const Trajectory g = astarGuess(c);
+  RiccatiOptions o1, o3;
+  setRiccatiOption(o3, "threads=3");
+  EXPECT_EQ(o3.threads, 3);
+  RiccatiSolver s1(o1), s3(o3);
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, s1, 60);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, s3, 60);
+  EXPECT_GT(a.result.iterations, 10);
+  EXPECT_EQ(a.result.iterations, b.result.iterations);
+  EXPECT_EQ(a.result.solution.z, b.result.solution.z);
+  EXPECT_EQ(s1.statistics().line_search_trials, s3.statistics().line_search_trials);
+  // A warm solve from that point after x̂ moved.
+  MultipleShootingProblem p(c, OcpOptions{});
+  const int N = c.timing.totalSteps() - 1;
+  State x0 = a.trajectory.x[1];
+  x0[0] += 0.02;
+  p.configure(N, c.timing.sample_time, x0, c.vehicle.params);
+  const PrimalDual start = p.shift(a.result.solution, N + 1);
+  const SolveResult wa = s1.solveOcp(p, start, SolveRequest{20, true});
+  const SolveResult wb = s3.solveOcp(p, start, SolveRequest{20, true});
+  EXPECT_EQ(wa.iterations, wb.iterations);
+  EXPECT_EQ(wa.solution.z, wb.solution.z);
+  EXPECT_EQ(wa.solution.lambda, wb.solution.lambda);
+}
+
 TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   RiccatiOptions o;
   setRiccatiOption(o, "tol=1e-6");
@@ -182,6 +211,8 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_NE(message("tol=abc").find("must be a number"), std::string::npos);
   EXPECT_NE(message("tol").find("expected key=value"), std::string::npos);
   EXPECT_NE(message("acceptable_iter=1.5").find("whole number"), std::string::npos);
+  EXPECT_NE(message("threads=0").find("threads=0: must be a number > 0"), std::string::npos);
+  EXPECT_NE(message("threads=65").find("at most 64 threads"), std::string::npos);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "quadnav/ocp/stage_ocp.hpp"
+#include "quadnav/solvers/stage_pool.hpp"
 
 namespace quadnav {
 
@@ -35,7 +36,10 @@ struct RiccatiStage {
 /// Solves the QP of stages st[0..N] with `delta`·I added to every H_k. Returns the first stage
 /// k whose reduced Hessian R̄_k = R_k + B_kᵀ P_{k+1} B_k + δI is not positive definite (then the
 /// KKT matrix does not have the inertia an interior point needs: raise δ), or −1 on success.
-int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta);
+/// With a `pool`, each stage is swept on the thread that owns it in the pool's loops (the sweeps
+/// stay sequential; the stages' data do not move between cores). The same result either way.
+int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta,
+                 StagePool* pool = nullptr);
 
 /// Solves again with the factorisation of the last successful riccatiSolve (P_k, K_k and the
 /// Cholesky factors kept) for new g_k, b_k and dx0: the sweeps without the O(n³) work.

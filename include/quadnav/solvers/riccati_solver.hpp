@@ -29,6 +29,9 @@ struct RiccatiOptions {
   double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
+  /// Riccati sweeps relay from thread to thread. Results do not depend on it, bit for bit.
+  int threads = 1;
   HessianApproximation hessian = HessianApproximation::kExact;
 };
 
