@@ -99,7 +99,7 @@ void RiccatiSolver::reserve(const MultipleShootingProblem& problem) {
   const int N = ocp.horizon();
   Workspace& ws = *ws_;
   ws.it.reserve(N, ocp.rowCapacity());
-  ws.it.setPool(ws.pool.threads() > 1 ? &ws.pool : nullptr);
+  ws.it.setPool(&ws.pool);  // (a one-thread pool runs its loops inline)
   if (static_cast<int>(ws.kkt.size()) < N + 1) {
     ws.kkt.resize(N + 1);
     ws.residual.resize(N + 1);
