@@ -54,6 +54,30 @@ static void addSides(const QpStage& s, const Ineq& q, const Eigen::ArrayXd& w, S
   for (int a = 0; a < 3; ++a) v[a] += (Cp.col(a) * wp).sum();
 }
 
+// The entries of H that addOuter() adds to, set back to the stage's H (all before any is added
+// to, so that an entry two sides share comes out as if H had been copied whole).
+template <class Ineq>
+static void restoreOuter(const QpStage& s, const Ineq& q, StageMatrix& H) {
+  for (int j = 0; j < q.nb; ++j) H(q.var[j], q.var[j]) = s.H(q.var[j], q.var[j]);
+  for (int r = 0; r < q.mg; ++r) {
+    const auto& c = q.nz.cols[q.row[r]];
+    const int n = q.nz.count[q.row[r]];
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) H(c[a], c[b]) = s.H(c[a], c[b]);
+  }
+  if (q.mp > 0) H.topLeftCorner<3, 3>() = s.H.topLeftCorner<3, 3>();
+}
+
+// The rows and columns of the entries that are not variables cleared, 1 on their diagonal.
+static void clearFixed(const QpStage& s, int k, StageMatrix& H) {
+  for (int i = 0; i < kNw; ++i)
+    if (!moves(s, k, i)) {
+      H.row(i).setZero();
+      H.col(i).setZero();
+      H(i, i) = 1.0;
+    }
+}
+
 // H += Σ_j w_j a_j a_jᵀ.
 template <class Ineq>
 static void addOuter(const QpStage& s, const Ineq& q, const Eigen::ArrayXd& w, StageMatrix& H) {
@@ -152,7 +176,11 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     }
     const int n = q.size();
     q.n_sides = static_cast<int>(q.lon.head(n).sum() + q.uon.head(n).sum());
-    if (k < N) kkt_[k].J = s.J;  // the same for every iteration of the solve
+    // The same for every iteration of the solve: J, and the condensed Hessian's base (H with
+    // the entries that are not variables cleared; condenseHessian() redoes only what it adds to).
+    if (k < N) kkt_[k].J = s.J;
+    kkt_[k].H = s.H;
+    clearFixed(s, k, kkt_[k].H);
     s.dw.setZero();
     if (k == 0) s.dw.head<kNx>() = dx0;
     if (!o.warm) s.lambda.setZero();
@@ -211,28 +239,24 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
   return worst;
 }
 
-// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ, once per iteration (its J is set
-// once per solve by start(), its b by residuals()); the predictor's and the corrector's solves
-// share its factorisation.
+// The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ, once per iteration, on the entries
+// the sides touch (not a copy of H: that copy was 30 % of this function); its base and J are
+// set once per solve by start(), its b by residuals(). The predictor's and the corrector's
+// solves share its factorisation.
 void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
   for (int k = 0; k <= N; ++k) {
     const QpStage& s = st[k];
     Ineq& q = in_[k];
     RiccatiStage& r = kkt_[k];
-    r.H = s.H;
     const int n = q.size();
     q.il.head(n) = q.tl.head(n).inverse();
     q.iu.head(n) = q.tu.head(n).inverse();
     q.jl.head(n) = q.lon.head(n) / (q.zl.head(n) + (1.0 - q.lon.head(n)));
     q.ju.head(n) = q.uon.head(n) / (q.zu.head(n) + (1.0 - q.uon.head(n)));
     q.w.head(n) = q.zl.head(n) * q.il.head(n) + q.zu.head(n) * q.iu.head(n);
+    restoreOuter(s, q, r.H);
     addOuter(s, q, q.w, r.H);
-    for (int i = 0; i < kNw; ++i)
-      if (!moves(s, k, i)) {
-        r.H.row(i).setZero();
-        r.H.col(i).setZero();
-        r.H(i, i) = 1.0;
-      }
+    clearFixed(s, k, r.H);
   }
 }
 
