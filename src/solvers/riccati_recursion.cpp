@@ -1,32 +1,45 @@
 #include "quadnav/solvers/riccati_recursion.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace quadnav {
 
 namespace {
 using MatV = Eigen::Matrix<double, kNv, kNv>;
+using MatX = Eigen::Matrix<double, kNx, kNx>;
+using MatXV = Eigen::Matrix<double, kNx, kNv>;
+using VecV = Eigen::Matrix<double, kNv, 1>;
 
-// X ← L⁻¹ X and X ← L⁻ᵀ X for the Cholesky factor L of R̄_k, written out: Eigen's solve() sends
-// a matrix right-hand side through its blocked TRSM kernel, slow at these sizes.
-template <int C>
-void forwardSubstitute(const MatV& L, Eigen::Matrix<double, kNv, C>& X) {
-  for (int i = 0; i < kNv; ++i) {
-    for (int j = 0; j < i; ++j) X.row(i) -= L(i, j) * X.row(j);
-    X.row(i) /= L(i, i);
+// R̄ = L Lᵀ, written out for the 5×5 block (Eigen's LLT runs its loops at run-time sizes) with
+// the reciprocals of L's diagonal kept, so that every solve with L multiplies instead of
+// dividing; false when a pivot is not positive (the test Eigen's LLT applies).
+bool cholesky(const MatV& R, MatV& L, VecV& inv) {
+  for (int j = 0; j < kNv; ++j) {
+    double x = R(j, j);
+    for (int c = 0; c < j; ++c) x -= L(j, c) * L(j, c);
+    if (x <= 0.0) return false;
+    L(j, j) = std::sqrt(x);
+    inv[j] = 1.0 / L(j, j);
+    for (int i = j + 1; i < kNv; ++i) {
+      double y = R(i, j);
+      for (int c = 0; c < j; ++c) y -= L(i, c) * L(j, c);
+      L(i, j) = y * inv[j];
+    }
   }
+  return true;
 }
-template <int C>
-void backSubstituteTransposed(const MatV& L, Eigen::Matrix<double, kNv, C>& X) {
-  for (int i = kNv - 1; i >= 0; --i) {
-    for (int j = i + 1; j < kNv; ++j) X.row(i) -= L(j, i) * X.row(j);
-    X.row(i) /= L(i, i);
-  }
-}
+
 // R̄⁻¹ r with R̄ = L Lᵀ.
-Eigen::Matrix<double, kNv, 1> cholSolve(const MatV& L, Eigen::Matrix<double, kNv, 1> r) {
-  forwardSubstitute(L, r);
-  backSubstituteTransposed(L, r);
+VecV cholSolve(const RiccatiStage& s, VecV r) {
+  for (int i = 0; i < kNv; ++i) {
+    for (int j = 0; j < i; ++j) r[i] -= s.L(i, j) * r[j];
+    r[i] *= s.L_inv[i];
+  }
+  for (int i = kNv - 1; i >= 0; --i) {
+    for (int j = i + 1; j < kNv; ++j) r[i] -= s.L(j, i) * r[j];
+    r[i] *= s.L_inv[i];
+  }
   return r;
 }
 
@@ -40,7 +53,7 @@ State forwardStage(std::vector<RiccatiStage>& st, int N, int k, const State& dx)
     s.dw.tail<kNv>().setZero();
     return dx;
   }
-  s.dw.tail<kNv>() = s.K.lazyProduct(dx) + s.d;
+  s.dw.tail<kNv>() = s.Kt.transpose().lazyProduct(dx) + s.d;
   return s.J.lazyProduct(s.dw) + s.b;
 }
 
@@ -52,11 +65,12 @@ void forwardSweep(std::vector<RiccatiStage>& st, int N, const State& dx0) {
 // Products of these small fixed-size blocks are written with lazyProduct(): Eigen would send
 // 12×12 products through its cache-blocked GEMM kernel, several times slower at these sizes, and
 // matrix–vector products through its general GEMV kernel (measured: 3–6 % of an RTI flight).
+// Each product has n_x = 12 rows in column-major storage (Aᵀ as a copy, S̄ and K transposed), so
+// that Eigen runs it on whole SIMD packets; products with 5 rows, or with the rows of a transposed
+// view, ran on scalars (docs/benchmarks.md).
 // The backward step at stage k, V_k(Δx) = ½ Δxᵀ P_k Δx + p_kᵀ Δx from V_{k+1} (k = N: the
 // terminal cost); false when R̄_k is not positive definite.
 bool backwardStage(std::vector<RiccatiStage>& st, int N, int k, double delta) {
-  using MatX = Eigen::Matrix<double, kNx, kNx>;
-  using MatVX = Eigen::Matrix<double, kNv, kNx>;
   RiccatiStage& s = st[k];
   if (k == N) {
     s.P = s.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
@@ -65,35 +79,43 @@ bool backwardStage(std::vector<RiccatiStage>& st, int N, int k, double delta) {
     return true;
   }
   const RiccatiStage& n = st[k + 1];
-  const auto A = s.J.leftCols<kNx>();
   const auto B = s.J.rightCols<kNv>();
+  const MatX At = s.J.leftCols<kNx>().transpose();
   const Eigen::Matrix<double, kNx, kNw> PJ = n.P.lazyProduct(s.J);
   const auto PA = PJ.leftCols<kNx>();
   const auto PB = PJ.rightCols<kNv>();
-  MatV Rb = s.H.bottomRightCorner<kNv, kNv>().selfadjointView<Eigen::Lower>();
-  Rb.noalias() += B.transpose().lazyProduct(PB);
+  // R̄ = R + BᵀPB + δI (its lower triangle, by dot products), S̄ᵀ = Sᵀ + AᵀPB, Q̄ = Q + AᵀPA + δI.
+  MatV Rb;
+  for (int j = 0; j < kNv; ++j)
+    for (int i = j; i < kNv; ++i)
+      Rb(i, j) = Rb(j, i) = s.H(kNx + i, kNx + j) + B.col(i).dot(PB.col(j));
   Rb.diagonal().array() += delta;
-  MatVX Sb = s.H.bottomLeftCorner<kNv, kNx>();
-  Sb.noalias() += B.transpose().lazyProduct(PA);
-  // Q̄ and P are symmetric: their lower triangles are formed, P's mirrored at the end.
-  MatX Qb = s.H.topLeftCorner<kNx, kNx>();
-  Qb.triangularView<Eigen::Lower>() += A.transpose().lazyProduct(PA);
+  MatXV St = s.H.bottomLeftCorner<kNv, kNx>().transpose();
+  St.noalias() += At.lazyProduct(PB);
+  MatX Qb = s.H.topLeftCorner<kNx, kNx>().selfadjointView<Eigen::Lower>();
+  Qb.noalias() += At.lazyProduct(PA);
   Qb.diagonal().array() += delta;
   const State v = n.P.lazyProduct(s.b) + n.p;
-  s.llt.compute(Rb);
-  if (s.llt.info() != Eigen::Success) return false;
-  // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y.
-  const MatV L = s.llt.matrixL();
-  MatVX Y = Sb;
-  forwardSubstitute(L, Y);
-  s.K = Y;
-  backSubstituteTransposed(L, s.K);
-  s.K = -s.K;
-  s.d = -cholSolve(L, s.g.tail<kNv>() + B.transpose().lazyProduct(v));
-  s.P.triangularView<Eigen::Lower>() = Qb - Y.transpose().lazyProduct(Y);
+  if (!cholesky(Rb, s.L, s.L_inv)) return false;
+  // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y, column by column on Yᵀ and Kᵀ.
+  const MatV& L = s.L;
+  MatXV Yt = St;
+  for (int i = 0; i < kNv; ++i) {
+    for (int j = 0; j < i; ++j) Yt.col(i) -= L(i, j) * Yt.col(j);
+    Yt.col(i) *= s.L_inv[i];
+  }
+  s.Kt = Yt;
+  for (int i = kNv - 1; i >= 0; --i) {
+    for (int j = i + 1; j < kNv; ++j) s.Kt.col(i) -= L(j, i) * s.Kt.col(j);
+    s.Kt.col(i) *= s.L_inv[i];
+  }
+  s.Kt = -s.Kt;
+  s.d = -cholSolve(s, s.g.tail<kNv>() + B.transpose().lazyProduct(v));
+  // P mirrored from its lower triangle: exactly symmetric.
+  s.P.noalias() = Qb - Yt.lazyProduct(Yt.transpose());
   for (int j = 1; j < kNx; ++j)
     for (int i = 0; i < j; ++i) s.P(i, j) = s.P(j, i);
-  s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + Sb.transpose().lazyProduct(s.d);
+  s.p = s.g.head<kNx>() + At.lazyProduct(v) + St.lazyProduct(s.d);
   return true;
 }
 
@@ -132,9 +154,9 @@ void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0) {
     const auto A = s.J.leftCols<kNx>();
     const auto B = s.J.rightCols<kNv>();
     const State v = n.P.lazyProduct(s.b) + n.p;
-    const Eigen::Matrix<double, kNv, 1> rv = s.g.tail<kNv>() + B.transpose().lazyProduct(v);
-    s.d = -cholSolve(s.llt.matrixL(), rv);
-    s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + s.K.transpose().lazyProduct(rv);
+    const VecV rv = s.g.tail<kNv>() + B.transpose().lazyProduct(v);
+    s.d = -cholSolve(s, rv);
+    s.p = s.g.head<kNx>() + A.transpose().lazyProduct(v) + s.Kt.lazyProduct(rv);
   }
   forwardSweep(st, N, dx0);
 }
@@ -160,8 +182,9 @@ double riccatiRefine(std::vector<RiccatiStage>& st, std::vector<RiccatiStage>& s
     }
     worst = std::max(worst, r.g.cwiseAbs().maxCoeff());
     r.P = s.P;
-    r.K = s.K;
-    r.llt = s.llt;
+    r.Kt = s.Kt;
+    r.L = s.L;
+    r.L_inv = s.L_inv;
   }
   // The correction solves the same system for the residual: by linearity dw + s(r) is exact.
   riccatiResolve(scratch, N, dx0 - st[0].dw.head<kNx>());

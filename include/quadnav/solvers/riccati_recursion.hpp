@@ -1,7 +1,6 @@
 #pragma once
 // The Newton step of a stage-wise KKT system by a Riccati recursion (Rao, Wright & Rawlings
 // 1998; the generalised form of fatrop and HPIPM): O(N·(n_x + n_v)³), fixed-size blocks.
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -26,11 +25,13 @@ struct RiccatiStage {
   StageVector dw = StageVector::Zero();  ///< the step (stage N: its state part)
   State lambda = State::Zero();  ///< multiplier of the dynamics into stage k (of Δx_0 = dx0)
   // Workspace.
-  Eigen::Matrix<double, kNx, kNx> P = Eigen::Matrix<double, kNx, kNx>::Zero();  ///< cost-to-go
-  State p = State::Zero();                                                      ///< its gradient
-  Eigen::Matrix<double, kNv, kNx> K = Eigen::Matrix<double, kNv, kNx>::Zero();  ///< gain
-  Eigen::Matrix<double, kNv, 1> d = Eigen::Matrix<double, kNv, 1>::Zero();      ///< feed-forward
-  Eigen::LLT<Eigen::Matrix<double, kNv, kNv>> llt{Eigen::Matrix<double, kNv, kNv>::Identity()};
+  Eigen::Matrix<double, kNx, kNx> P = Eigen::Matrix<double, kNx, kNx>::Zero();   ///< cost-to-go
+  State p = State::Zero();                                                       ///< its gradient
+  Eigen::Matrix<double, kNx, kNv> Kt = Eigen::Matrix<double, kNx, kNv>::Zero();  ///< gain Kᵀ
+  Eigen::Matrix<double, kNv, 1> d = Eigen::Matrix<double, kNv, 1>::Zero();       ///< feed-forward
+  /// Cholesky factor of R̄ (lower triangle) and the reciprocals of its diagonal.
+  Eigen::Matrix<double, kNv, kNv> L = Eigen::Matrix<double, kNv, kNv>::Identity();
+  Eigen::Matrix<double, kNv, 1> L_inv = Eigen::Matrix<double, kNv, 1>::Ones();
 };
 
 /// Solves the QP of stages st[0..N] with `delta`·I added to every H_k. Returns the first stage
