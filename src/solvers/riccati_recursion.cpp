@@ -129,13 +129,18 @@ void alongStages(StagePool* pool, int n, bool backward, F&& f) {
 }
 }  // namespace
 
-int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta,
-                 StagePool* pool) {
+int riccatiFactorise(std::vector<RiccatiStage>& st, int N, double delta, StagePool* pool) {
   int bad = -1;
   alongStages(pool, N + 1, true, [&](int begin, int end) {
     for (int k = end - 1; k >= begin && bad < 0; --k)
       if (!backwardStage(st, N, k, delta)) bad = k;
   });
+  return bad;
+}
+
+int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta,
+                 StagePool* pool) {
+  const int bad = riccatiFactorise(st, N, delta, pool);
   if (bad >= 0) return bad;
   State dx = dx0;
   alongStages(pool, N + 1, false, [&](int begin, int end) {

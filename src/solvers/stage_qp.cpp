@@ -402,12 +402,10 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
   return out;
 }
 
+// The factors depend on the condensed Hessian alone: no residuals, gradient or step.
 bool StageQpSolver::factoriseAtSolution(const std::vector<QpStage>& st, int N) {
-  double mu = 0.0;
-  residuals(st, N, st[0].dw.head<kNx>(), mu);
   condenseHessian(st, N);
-  condenseGradient(st, N, 0.0, false);
-  return riccatiSolve(kkt_, N, State::Zero(), 0.0) < 0;
+  return riccatiFactorise(kkt_, N, 0.0) < 0;
 }
 
 void StageQpSolver::sensitivity(std::vector<QpStage>& st, int N, const State& dx0) {

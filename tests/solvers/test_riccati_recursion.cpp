@@ -51,6 +51,22 @@ TEST_P(RiccatiAgainstDense, ResolveAndRefineReproduceTheSolve) {
     EXPECT_LT((qp.st[k].dw - first[k].dw).cwiseAbs().maxCoeff(), 1e-9) << k;
 }
 
+// riccatiFactorise leaves the factors riccatiSolve leaves, bit for bit, and resolving with them
+// gives the solve's step.
+TEST_P(RiccatiAgainstDense, FactoriseLeavesTheSolvesFactors) {
+  RandomQp solved(GetParam(), 12, 0.5), factorised = solved;
+  ASSERT_EQ(riccatiSolve(solved.st, solved.N, solved.dx0, 1e-3), -1);
+  ASSERT_EQ(riccatiFactorise(factorised.st, factorised.N, 1e-3), -1);
+  for (int k = 0; k <= solved.N; ++k) {
+    EXPECT_EQ(factorised.st[k].P, solved.st[k].P) << k;
+    EXPECT_EQ(factorised.st[k].Kt, solved.st[k].Kt) << k;
+    EXPECT_EQ(factorised.st[k].L, solved.st[k].L) << k;
+  }
+  riccatiResolve(factorised.st, factorised.N, factorised.dx0);
+  for (int k = 0; k <= solved.N; ++k)
+    EXPECT_LT((factorised.st[k].dw - solved.st[k].dw).cwiseAbs().maxCoeff(), 1e-10) << k;
+}
+
 INSTANTIATE_TEST_SUITE_P(Horizons, RiccatiAgainstDense, ::testing::Values(1, 2, 7));
 
 // The Cholesky of some R̄_k fails exactly when the dense KKT matrix lacks the inertia

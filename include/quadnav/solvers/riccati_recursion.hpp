@@ -42,8 +42,13 @@ struct RiccatiStage {
 int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double delta,
                  StagePool* pool = nullptr);
 
-/// Solves again with the factorisation of the last successful riccatiSolve (P_k, K_k and the
-/// Cholesky factors kept) for new g_k, b_k and dx0: the sweeps without the O(n³) work.
+/// The backward sweep of riccatiSolve alone: the factorisation (P_k, K_k, the Cholesky factors)
+/// for riccatiResolve, without the step. The same return value.
+int riccatiFactorise(std::vector<RiccatiStage>& st, int N, double delta, StagePool* pool = nullptr);
+
+/// Solves again with the factorisation of the last successful riccatiSolve or riccatiFactorise
+/// (P_k, K_k and the Cholesky factors kept) for new g_k, b_k and dx0: the sweeps without the
+/// O(n³) work.
 void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0);
 
 /// One step of iterative refinement: the residual of the KKT system (with `delta`) at the
