@@ -144,6 +144,25 @@ TEST_P(StageQpRandom, RowsOnThePositionAloneSolveAsAnyRow) {
   EXPECT_GT(position_multiplier, 1e-2) << "no row on the position is active";
 }
 
+// The solver keeps its workspaces (the condensed Hessian's base among them) from one solve to the
+// next: a second, different QP gets the answer a fresh solver gives, bit for bit.
+TEST_P(StageQpRandom, AReusedSolverAnswersAsAFreshOne) {
+  const int N = GetParam();
+  const State dx0 = State::Constant(0.2);
+  std::vector<QpStage> first = randomQp(N, 21, 2, dx0, 3), second = randomQp(N, 22, 2, dx0, 3);
+  std::vector<QpStage> again = second;
+  StageQpSolver reused, fresh;
+  ASSERT_EQ(reused.solve(first, N, dx0, QpOptions{}).status, QpStatus::kSolved);
+  const QpResult a = reused.solve(second, N, dx0, QpOptions{});
+  const QpResult b = fresh.solve(again, N, dx0, QpOptions{});
+  ASSERT_EQ(a.status, QpStatus::kSolved);
+  EXPECT_EQ(a.iterations, b.iterations);
+  for (int k = 0; k <= N; ++k) {
+    EXPECT_EQ(second[k].dw, again[k].dw) << k;
+    EXPECT_EQ(second[k].lambda, again[k].lambda) << k;
+  }
+}
+
 TEST(StageQp, WithoutInequalitiesItIsTheRiccatiSolve) {
   const int N = 6;
   std::vector<QpStage> st = randomQp(N, 3, 0);
