@@ -30,17 +30,29 @@ bool cholesky(const MatV& R, MatV& L, VecV& inv) {
   return true;
 }
 
-// R̄⁻¹ r with R̄ = L Lᵀ.
-VecV cholSolve(const RiccatiStage& s, VecV r) {
+// X ← X L⁻ᵀ and X ← X L⁻¹ with the factor of s, by columns (a column of a 12-row X is one SIMD
+// expression; with one row, X is a vector's transpose).
+template <int R>
+void timesLinvT(const RiccatiStage& s, Eigen::Matrix<double, R, kNv>& X) {
   for (int i = 0; i < kNv; ++i) {
-    for (int j = 0; j < i; ++j) r[i] -= s.L(i, j) * r[j];
-    r[i] *= s.L_inv[i];
+    for (int j = 0; j < i; ++j) X.col(i) -= s.L(i, j) * X.col(j);
+    X.col(i) *= s.L_inv[i];
   }
+}
+template <int R>
+void timesLinv(const RiccatiStage& s, Eigen::Matrix<double, R, kNv>& X) {
   for (int i = kNv - 1; i >= 0; --i) {
-    for (int j = i + 1; j < kNv; ++j) r[i] -= s.L(j, i) * r[j];
-    r[i] *= s.L_inv[i];
+    for (int j = i + 1; j < kNv; ++j) X.col(i) -= s.L(j, i) * X.col(j);
+    X.col(i) *= s.L_inv[i];
   }
-  return r;
+}
+
+// R̄⁻¹ r with R̄ = L Lᵀ: rᵀ L⁻ᵀ L⁻¹.
+VecV cholSolve(const RiccatiStage& s, const VecV& r) {
+  Eigen::Matrix<double, 1, kNv> x = r.transpose();
+  timesLinvT(s, x);
+  timesLinv(s, x);
+  return x.transpose();
 }
 
 // Δv_k = K_k Δx_k + d_k, Δx_{k+1} = A_k Δx_k + B_k Δv_k + b_k, λ_k = P_k Δx_k + p_k at stage k
@@ -97,18 +109,11 @@ bool backwardStage(std::vector<RiccatiStage>& st, int N, int k, double delta) {
   Qb.diagonal().array() += delta;
   const State v = n.P.lazyProduct(s.b) + n.p;
   if (!cholesky(Rb, s.L, s.L_inv)) return false;
-  // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y, column by column on Yᵀ and Kᵀ.
-  const MatV& L = s.L;
+  // With R̄ = L Lᵀ and Y = L⁻¹ S̄: K = −L⁻ᵀ Y and P = Q̄ − Yᵀ Y, on Yᵀ and Kᵀ.
   MatXV Yt = St;
-  for (int i = 0; i < kNv; ++i) {
-    for (int j = 0; j < i; ++j) Yt.col(i) -= L(i, j) * Yt.col(j);
-    Yt.col(i) *= s.L_inv[i];
-  }
+  timesLinvT(s, Yt);
   s.Kt = Yt;
-  for (int i = kNv - 1; i >= 0; --i) {
-    for (int j = i + 1; j < kNv; ++j) s.Kt.col(i) -= L(j, i) * s.Kt.col(j);
-    s.Kt.col(i) *= s.L_inv[i];
-  }
+  timesLinv(s, s.Kt);
   s.Kt = -s.Kt;
   s.d = -cholSolve(s, s.g.tail<kNv>() + B.transpose().lazyProduct(v));
   // P mirrored from its lower triangle: exactly symmetric.
