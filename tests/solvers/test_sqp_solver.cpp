@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
@@ -160,6 +161,44 @@ TEST(RtiSolver, SensitivityFeedbackAgreesWithTheFullQpToSecondOrder) {
   EXPECT_GT(moved, 1e-4);
   EXPECT_LT((ta.u[0] - tb.u[0]).cwiseAbs().maxCoeff(), 0.05 * moved);
   EXPECT_LT((ta.x[0] - x).cwiseAbs().maxCoeff(), 1e-12);  // the plan starts at x̂
+}
+
+// qp_tol unset is 1e-5 for RTI's step and 1e-6 for SQP's QPs: bit for bit those values given
+// explicitly, and not the other solver's (its QPs stop at another iteration).
+TEST(QpTolerance, DefaultsToEachSolversOwn) {
+  const Course c = bundledCourse("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  RiccatiSolver full;
+  const SolveResult converged = full.solveOcp(p, cold, {200, false});
+  ASSERT_TRUE(converged.converged());
+  State x = c.start.state();
+  x[kVx] += 0.05;
+  p.configure(c.timing.totalSteps(), 0.0, x, c.vehicle.params);
+  auto with = [](const char* tol) {
+    SqpOptions o;
+    if (tol) setSqpOption(o, std::string("qp_tol=") + tol);
+    return o;
+  };
+  auto rtiStep = [&](const char* tol) {
+    RtiSolver rti(with(tol));
+    return rti.solveOcp(p, converged.solution, {20, true});
+  };
+  const SolveResult rti = rtiStep(nullptr), rti5 = rtiStep("1e-5"), rti6 = rtiStep("1e-6");
+  ASSERT_EQ(rti.solver_status, "rti_step");
+  EXPECT_EQ(rti.solution.z, rti5.solution.z);
+  EXPECT_EQ(rti.qp_iterations, rti5.qp_iterations);
+  EXPECT_LT(rti.qp_iterations, rti6.qp_iterations);
+  auto sqpSolve = [&](const char* tol) {
+    SqpSolver sqp(with(tol));
+    return sqp.solveOcp(p, cold, {200, false});
+  };
+  const SolveResult sqp = sqpSolve(nullptr), sqp6 = sqpSolve("1e-6"), sqp5 = sqpSolve("1e-5");
+  ASSERT_TRUE(sqp.converged()) << sqp.solver_status;
+  EXPECT_EQ(sqp.solution.z, sqp6.solution.z);
+  EXPECT_EQ(sqp.qp_iterations, sqp6.qp_iterations);
+  EXPECT_NE(sqp.qp_iterations, sqp5.qp_iterations);
 }
 
 // A QP that fails (here: non-finite warm-start multipliers, as a corrupted shift would give)

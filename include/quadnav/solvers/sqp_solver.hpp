@@ -25,8 +25,9 @@ struct SqpOptions {
   double constr_viol_tol = 1e-3;  ///< max |defect| and row violation at termination
   double dual_inf_tol = 1e-3;     ///< max |∇L| at termination
   double compl_inf_tol = 1e-3;    ///< max complementarity at termination
-  double qp_tol = 1e-6;           ///< the QP interior point's tolerance (docs/ocp.md)
-  int qp_max_iterations = 50;     ///< its iteration cap
+  double qp_tol = 0.0;         ///< the QP interior point's tolerance; 0: 1e-6 for SQP, 1e-5 for RTI
+                               ///< (docs/ocp.md)
+  int qp_max_iterations = 50;  ///< its iteration cap
   double qp_warm_floor = QpOptions{}.warm_floor;  ///< RTI: QpOptions::warm_floor of its QPs
   /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
   /// regularisation), every stage's block projected onto the positive semidefinite cone;
