@@ -23,9 +23,15 @@ std::string_view toString(SolveStatus s) {
 }
 
 double maxViolation(const SparseNlp& nlp, const Eigen::VectorXd& z) {
+  ViolationScratch scratch;
+  return maxViolation(nlp, z, scratch);
+}
+
+double maxViolation(const SparseNlp& nlp, const Eigen::VectorXd& z, ViolationScratch& scratch) {
   const NlpDimensions d = nlp.dimensions();
-  Eigen::VectorXd zl(d.variables), zu(d.variables), gl(d.constraints), gu(d.constraints),
-      g(d.constraints);
+  auto& [zl, zu, gl, gu, g] = scratch;
+  for (std::vector<double>* v : {&zl, &zu}) v->resize(d.variables);
+  for (std::vector<double>* v : {&gl, &gu, &g}) v->resize(d.constraints);
   nlp.bounds(zl.data(), zu.data(), gl.data(), gu.data());
   nlp.constraints(z.data(), g.data());
   double v = 0.0;

@@ -28,6 +28,14 @@ void Iterate::reserve(int N, int rows) {
       s.C.setZero(rows, kNw);
     }
   }
+  // result()'s violation check, touched here for the largest horizon: a step that first needs
+  // fresh heap pages pays 10-15 µs for each (measured: 32-52 of them in RTI's first step).
+  const std::size_t n = static_cast<std::size_t>(kNw) * N + kNx;
+  const std::size_t m = static_cast<std::size_t>(kNx + rows) * (N + 1);  // ≥ the NLP's rows
+  for (std::vector<double>* v : {&violation_.zl, &violation_.zu})
+    if (v->size() < n) v->resize(n);
+  for (std::vector<double>* v : {&violation_.gl, &violation_.gu, &violation_.g})
+    if (v->size() < m) v->resize(m);
   N_ = N;
 }
 

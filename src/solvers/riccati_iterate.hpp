@@ -136,6 +136,7 @@ class Iterate {
   void sumMeasures(double& theta, double& phi) const;
 
   std::vector<Stage> st_;
+  mutable ViolationScratch violation_;  // result()'s
   int N_ = 0;
   int rows_ = -1;
   StagePool* pool_ = nullptr;

@@ -124,8 +124,8 @@ SolveResult Iterate::result(const MultipleShootingProblem& problem, SolveStatus 
   out.objective = objective(problem.stages());
   const bool finite = out.solution.z.allFinite();
   if (!finite) out.status = SolveStatus::kFailure;
-  out.max_constraint_violation =
-      finite ? maxViolation(problem, out.solution.z) : std::numeric_limits<double>::infinity();
+  out.max_constraint_violation = finite ? maxViolation(problem, out.solution.z, violation_)
+                                        : std::numeric_limits<double>::infinity();
   return out;
 }
 

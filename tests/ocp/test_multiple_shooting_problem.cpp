@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/numdiff/finite_differences.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
 #include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/solvers/nlp.hpp"
 
 namespace quadnav {
 namespace {
@@ -148,6 +151,30 @@ TEST(MultipleShootingProblem, LayoutBoundsAndPacking) {
     EXPECT_DOUBLE_EQ(z2[o + 16], std::max(0.0, tr.u[k].sum() - 2.2));  // slack = excess
   }
   for (int k = 0; k <= 5; ++k) EXPECT_EQ(tr.x[k], f.z.segment<kNx>(17 * k));
+}
+
+// The largest bound or constraint violation, against its definition; with kept scratch storage
+// the same value, and a smaller problem after a larger one reuses that storage.
+TEST(MaxViolation, IsTheLargestViolationAndReusesItsScratch) {
+  ViolationScratch scratch;
+  const double* kept = nullptr;
+  for (const int N : {5, 3}) {
+    Fixture f(N);
+    const NlpDimensions d = f.problem.dimensions();
+    std::vector<double> zl(d.variables), zu(d.variables), gl(d.constraints), gu(d.constraints);
+    f.problem.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+    const Eigen::VectorXd g = f.g(f.z);
+    double expected = 0.0;
+    for (int i = 0; i < d.variables; ++i)
+      expected = std::max({expected, zl[i] - f.z[i], f.z[i] - zu[i]});
+    for (int i = 0; i < d.constraints; ++i)
+      expected = std::max({expected, gl[i] - g[i], g[i] - gu[i]});
+    ASSERT_GT(expected, 0.0);  // the fixture's random point violates something
+    EXPECT_EQ(maxViolation(f.problem, f.z), expected);
+    EXPECT_EQ(maxViolation(f.problem, f.z, scratch), expected);
+    if (kept) EXPECT_EQ(scratch.g.data(), kept);  // N = 3 after N = 5: no new allocation
+    kept = scratch.g.data();
+  }
 }
 
 TEST(MultipleShootingProblem, ShiftMovesStagesForward) {

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace quadnav {
 
@@ -91,5 +92,13 @@ class NlpSolver {
 
 /// Largest violation of the variable and constraint bounds at z (0 when feasible).
 double maxViolation(const SparseNlp& nlp, const Eigen::VectorXd& z);
+
+/// The bounds and constraint values maxViolation() works on, kept between calls: no allocation
+/// once they have held the largest problem (vectors shrink without giving their memory back).
+struct ViolationScratch {
+  std::vector<double> zl, zu, gl, gu, g;
+};
+/// maxViolation() on `scratch`'s storage.
+double maxViolation(const SparseNlp& nlp, const Eigen::VectorXd& z, ViolationScratch& scratch);
 
 }  // namespace quadnav
