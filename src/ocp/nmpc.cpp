@@ -25,6 +25,9 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   SolveRequest req;
   if (has_previous_) {
     start = problem_.shift(previous_, previous_N_);
+    // Its storage serves the solver's result: kept to the end of the step, it made the first
+    // warm step take fresh heap pages (19-28 page faults, 10-15 µs each on these machines).
+    previous_ = {};
     req.warm_start = opt_.warm_start;
     req.max_iterations = opt_.warm_max_iterations;
     // Continuing an unfinished solve: it gets the budget of a warm solve and its cold retry,

@@ -129,14 +129,15 @@ void StageQpSolver::reserve(int N, int rows) {
     rows_ = std::max(rows, rows_);
     in_.resize(N + 1);
     kkt_.resize(N + 1);
-    rd_.resize(N + 1);
-    hg_.resize(N + 1);
+    rd_.assign(N + 1, StageVector::Zero());  // (touched now: no page faults in a solve)
+    hg_.assign(N + 1, StageVector::Zero());
     for (Ineq& q : in_) {
       for (Eigen::ArrayXd* v : {&q.lon, &q.uon, &q.el,  &q.eu,  &q.tl,  &q.zl,  &q.tu,  &q.zu,
                                 &q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl,
                                 &q.atu, &q.azu, &q.il,  &q.iu,  &q.jl,  &q.ju,  &q.av,  &q.w})
         v->setZero(n);
-      q.row.reserve(rows_);
+      q.row.assign(rows_, 0);
+      q.row.clear();
       q.Cp.setZero(rows_, 3);
       q.nz.cols.resize(rows_);
       q.nz.count.resize(rows_);
