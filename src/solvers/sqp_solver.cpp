@@ -39,12 +39,14 @@ bool converged(const riccati::Errors& e, const SqpOptions& o) {
 constexpr double kSqpQpTol = 1e-6;
 constexpr double kRtiQpTol = 1e-5;
 
-QpOptions qpOptions(const SqpOptions& o, bool warm, double default_tol) {
+// The QP options of SQP's QPs (cold) or of RTI's step (`rti`: warm, its own default tolerance).
+QpOptions qpOptions(const SqpOptions& o, bool rti) {
   QpOptions q;
+  const double tol = o.qp_tol > 0.0 ? o.qp_tol : rti ? kRtiQpTol : kSqpQpTol;
   // The QP's complementarity becomes the NLP's at the step: keep it below the NLP's tolerance.
-  q.tol = std::min(o.qp_tol > 0.0 ? o.qp_tol : default_tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
+  q.tol = std::min(tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
   q.max_iterations = o.qp_max_iterations;
-  q.warm = warm;
+  q.warm = rti;
   q.warm_floor = o.qp_warm_floor;
   return q;
 }
@@ -154,8 +156,7 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     auto solveQp = [&](bool project) {
       it.buildQp(ws.qp, project);
       projected = project;
-      const QpResult q =
-          ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false, kSqpQpTol));
+      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false));
       stats_.qp_iterations += q.iterations;
       qp_last = q.iterations;
       return q;
@@ -267,8 +268,7 @@ void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual
     // that QP failed and had to be solved again.)
     ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact);
     if (options_.rti_feedback == RtiFeedback::kSensitivity) {
-      ws.qp_result =
-          ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(options_, true, kRtiQpTol));
+      ws.qp_result = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(options_, true));
       stats_.qp_iterations = ws.qp_result.iterations;
       // The predictor needs the factors at the solution; a capped QP keeps its status.
       if (ws.qp_result.status != QpStatus::kFailure && !ws.qp_solver.factoriseAtSolution(ws.qp, N))
@@ -293,7 +293,7 @@ SolveResult RtiSolver::feedback(const MultipleShootingProblem& problem) {
     const State dx0 = ocp.initialState() - ws.it.firstState();
     QpResult q = ws.qp_result;
     if (options_.rti_feedback == RtiFeedback::kQp) {
-      q = ws.qp_solver.solve(ws.qp, N, dx0, qpOptions(options_, true, kRtiQpTol));
+      q = ws.qp_solver.solve(ws.qp, N, dx0, qpOptions(options_, true));
       stats_.qp_iterations = q.iterations;
     } else if (q.status != QpStatus::kFailure) {
       ws.qp_solver.sensitivity(ws.qp, N, dx0);

@@ -136,7 +136,7 @@ void StageQpSolver::reserve(int N, int rows) {
                                 &q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl,
                                 &q.atu, &q.azu, &q.il,  &q.iu,  &q.jl,  &q.ju,  &q.av,  &q.w})
         v->setZero(n);
-      q.row.assign(rows_, 0);
+      q.row.assign(rows_, 0);  // its capacity, touched
       q.row.clear();
       q.Cp.setZero(rows_, 3);
       q.nz.cols.resize(rows_);

@@ -24,6 +24,17 @@ SqpOptions tight() {
   return o;
 }
 
+// The default course over its whole horizon from the start, and its cold start (the A* guess).
+struct DefaultCourse {
+  Course c = bundledCourse("default");
+  MultipleShootingProblem p{c, OcpOptions{}};
+  PrimalDual cold;
+  DefaultCourse() {
+    p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+    cold = PrimalDual{p.pack(astarGuess(c)), {}, {}, {}};
+  }
+};
+
 class SqpCourse : public ::testing::TestWithParam<const char*> {};
 
 // From the A* guess on every bundled course: converged, and the plan holds when re-simulated
@@ -166,10 +177,10 @@ TEST(RtiSolver, SensitivityFeedbackAgreesWithTheFullQpToSecondOrder) {
 // qp_tol unset is 1e-5 for RTI's step and 1e-6 for SQP's QPs: bit for bit those values given
 // explicitly, and not the other solver's (its QPs stop at another iteration).
 TEST(QpTolerance, DefaultsToEachSolversOwn) {
-  const Course c = bundledCourse("default");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  DefaultCourse d;
+  const Course& c = d.c;
+  MultipleShootingProblem& p = d.p;
+  const PrimalDual& cold = d.cold;
   RiccatiSolver full;
   const SolveResult converged = full.solveOcp(p, cold, {200, false});
   ASSERT_TRUE(converged.converged());
@@ -228,10 +239,9 @@ TEST(RtiSolver, AFailedQpIsAFailedSolve) {
 // The full (cold) solve is the Riccati interior point with its own options — the exact Hessian
 // here — whatever Hessian the RTI steps use: bit for bit the plain Riccati solver's result.
 TEST(RtiSolver, TheFullSolveUsesItsOwnOptions) {
-  const Course c = bundledCourse("default");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  DefaultCourse d;
+  MultipleShootingProblem& p = d.p;
+  const PrimalDual& cold = d.cold;
   SqpOptions gn;
   gn.hessian = HessianApproximation::kGaussNewton;
   RiccatiOptions exact, gauss_newton;
