@@ -85,17 +85,22 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double p
   setup.input_noise = a.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
-  setup.control = {{"solver", a.control.solver},
-                   {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
-                                                           : nlohmann::json(nullptr)},
-                   {"delay", a.control.delay},
-                   {"deterministic", opt.delay != DelayMode::kMeasured},
-                   {"terminal_margin_steps", a.control.terminal_margin},
-                   {"guess", a.control.guess},
-                   {"horizon", a.control.horizon},
-                   {"estimator", !a.no_estimator},
-                   {"estimate", estimateText(a.control)},
-                   {"faults", faultsJson(a.control)}};
+  setup.control = {
+      {"solver", a.control.solver},
+      {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
+                                              : nlohmann::json(nullptr)},
+      {"delay", a.control.delay},
+      {"rti_theta",
+       a.control.solver == "rti"
+           ? nlohmann::json(sqpOptions(a.control).rti_prior_theta ? "prior" : "updated")
+           : nlohmann::json(nullptr)},
+      {"deterministic", opt.delay != DelayMode::kMeasured},
+      {"terminal_margin_steps", a.control.terminal_margin},
+      {"guess", a.control.guess},
+      {"horizon", a.control.horizon},
+      {"estimator", !a.no_estimator},
+      {"estimate", estimateText(a.control)},
+      {"faults", faultsJson(a.control)}};
   return setup;
 }
 

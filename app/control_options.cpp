@@ -126,6 +126,12 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
   return s;
 }
 
+SqpOptions sqpOptions(const ControlArgs& a) {
+  SqpOptions q;
+  for (const auto& kv : a.sqp) setSqpOption(q, kv);
+  return q;
+}
+
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   if (!a.riccati.empty() && a.solver != "riccati" && a.solver != "rti")
     throw UsageError("--riccati applies to --solver riccati (and rti's first solve), not " +
@@ -141,9 +147,7 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   try {
     RiccatiOptions o;
     for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
-    SqpOptions q;
-    for (const auto& kv : a.sqp) setSqpOption(q, kv);
-    return makeOcpSolver(a.solver, hessianFor(a), o, q,
+    return makeOcpSolver(a.solver, hessianFor(a), o, sqpOptions(a),
                          a.solver == "ipopt" ? ipoptSettings(a) : defaultIpoptSettings());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());

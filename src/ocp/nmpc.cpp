@@ -17,10 +17,12 @@ int Nmpc::horizonAt(int j) const {
   return std::max({course_.timing.totalSteps() - j, opt_.min_horizon, 1});
 }
 
-NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajectory* guess) {
+NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajectory* guess,
+                     const Params* prior_theta) {
   NmpcStep step;
   step.horizon = horizonAt(j);
-  problem_.configure(step.horizon, j * course_.timing.sample_time, x, theta);
+  const double t0 = j * course_.timing.sample_time;
+  problem_.configure(step.horizon, t0, x, theta);
   PrimalDual start;
   SolveRequest req;
   if (has_previous_) {
@@ -40,6 +42,9 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   }
   if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
   step.warm = req.warm_start && start.hasDuals();
+  // RTI prepares a warm step before the measurement arrives: with the θ̂ known then.
+  const bool prepared = step.warm && prior_theta && solver_.preparesBeforeMeasurement();
+  if (prepared) problem_.configure(step.horizon, t0, x, *prior_theta);
   step.result = solver_.solveOcp(problem_, start, req);
   // A warm start at a small barrier parameter can stall far from the new optimum (after a
   // large change of θ̂, say): solve once more from the same primal point, cold — unless the
@@ -52,6 +57,7 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
       previous_converged_ ? req.max_iterations : req.max_iterations - step.result.iterations;
   if (step.warm && opt_.cold_retry && !step.result.converged() && stalled && retry_budget > 0) {
     PrimalDual primal{start.z, {}, {}, {}};
+    if (prepared) problem_.configure(step.horizon, t0, x, theta);
     SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{retry_budget, false});
     retry.solve_time_s += step.result.solve_time_s;
     retry.iterations += step.result.iterations;

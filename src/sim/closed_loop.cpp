@@ -106,6 +106,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     StepLog entry;
     entry.t = j * dt;
     entry.y = sensor.measure(plant.state());
+    // θ̂ before this measurement (a random walk's prediction keeps it): what RTI prepares with.
+    const Params th_prior = opt.use_estimator ? ekf.params() : nominal;
     if (faults.deliver(entry.y, entry.outlier)) {
       last_y = entry.y;
       const int detected = ekf.faultsDetected();
@@ -163,7 +165,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     }
     NmpcStep s;
     if (estimate_ok) {
-      s = mpc.solve(j + d, x_start, th_hat, &cold_guess);
+      s = mpc.solve(j + d, x_start, th_hat, &cold_guess, &th_prior);
     } else {
       s.result.status = SolveStatus::kFailure;
       s.result.solver_status = "invalid_state_estimate";
@@ -245,9 +247,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     }
     // Under kMeasured the previous input is held for the time until this input is ready
     // (whole plant sub-steps, rounded up); the EKF predicts with the input averaged over the
-    // period. A preparation phase (RTI) runs before the measurement, so it does not count.
-    const double ready_s =
-        std::chrono::duration<double>(Clock::now() - t0).count() - entry.prepare_s;
+    // period. A preparation phase (RTI) that runs before the measurement does not count.
+    const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count() -
+                           (mpc.preparesBeforeMeasurement() ? entry.prepare_s : 0.0);
     const int n = plant.substeps();
     const int held = opt.delay == DelayMode::kMeasured
                          ? std::min(n, static_cast<int>(std::ceil(ready_s / dt * n)))

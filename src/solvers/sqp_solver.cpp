@@ -65,6 +65,12 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.rti_feedback = kv.value == "qp" ? RtiFeedback::kQp : RtiFeedback::kSensitivity;
     return;
   }
+  if (key == "rti_theta") {
+    if (kv.value != "prior" && kv.value != "updated")
+      throw std::invalid_argument(flag + " rti_theta=" + kv.value + ": must be prior or updated");
+    o.rti_prior_theta = kv.value == "prior";
+    return;
+  }
   auto number = [&](double& target) { target = ot::number(flag, kv, true); };
   if (key == "tol") return number(o.tol);
   if (key == "constr_viol_tol") return number(o.constr_viol_tol);
@@ -78,7 +84,7 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   }
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                              "qp_max_iter, qp_warm_floor, rti_feedback)");
+                              "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.

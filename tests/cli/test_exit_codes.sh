@@ -60,6 +60,7 @@ expect 2 "--ipopt applies to --solver ipopt" -- "$Q" solve "$C/default.json" --i
 expect 2 "--hessian gauss-newton applies to the riccati, sqp and rti solvers" -- "$Q" fly "$C/default.json" --solver ipopt --hessian gauss-newton --out "$tmp/bad"
 expect 2 "--sqp applies to --solver sqp or rti, not riccati" -- "$Q" solve "$C/default.json" --sqp qp_tol=1e-6 --out "$tmp/bad"
 expect 2 "--sqp rti_feedback=both: must be sensitivity or qp" -- "$Q" fly "$C/default.json" --solver rti --sqp rti_feedback=both --out "$tmp/bad"
+expect 2 "--sqp rti_theta=new: must be prior or updated" -- "$Q" fly "$C/default.json" --solver rti --sqp rti_theta=new --out "$tmp/bad"
 expect 2 "--riccati applies to --solver riccati" -- "$Q" solve "$C/default.json" --solver sqp --riccati tol=1e-4 --out "$tmp/bad"
 expect 2 "--delay 0: expected none, measured" -- "$Q" fly "$C/default.json" --delay 0 --out "$tmp/bad"
 expect 2 "--delay soon: expected none, measured" -- "$Q" verify --runs 1 --delay soon --out "$tmp/bad.jsonl"
@@ -83,6 +84,8 @@ expect 2 "--estimate" -- "$Q" fly "$C/default.json" --estimate gusts --out "$tmp
 expect 0 "rotor2                0.8" -- "$Q" fly "$C/default.json" --perturb 0.1 --seed 1 --rotor-fault 2:0.8@3.0 --estimate rotors --no-report --out "$tmp/rotor"
 grep -q '"estimate": "rotors"' "$tmp/rotor/summary.json" || { echo "FAIL: summary.json does not name --estimate"; fail=1; }
 grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
+grep -q '"rti_theta": "updated"' "$tmp/rti/summary.json" || { echo "FAIL: summary.json does not name RTI's θ̂"; fail=1; }
+grep -q '"rti_theta": null' "$tmp/f/summary.json" || { echo "FAIL: rti_theta is not null for riccati"; fail=1; }
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys
 s = json.load(open(sys.argv[1]))

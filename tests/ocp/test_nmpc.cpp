@@ -4,6 +4,7 @@
 
 #include "quadnav/ocp/nmpc.hpp"
 #include "quadnav/planning/initial_guess.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
 namespace quadnav {
@@ -16,13 +17,17 @@ class ScriptedSolver : public OcpSolver {
     SolveStatus status;
     int iterations;
   };
-  explicit ScriptedSolver(std::vector<Reply> replies) : replies_(std::move(replies)) {}
+  explicit ScriptedSolver(std::vector<Reply> replies, bool prepares = false)
+      : replies_(std::move(replies)), prepares_(prepares) {}
   std::vector<SolveRequest> requests;
+  std::vector<Params> params;  // the problem's θ at each solve
   std::string name() const override { return "scripted"; }
+  bool preparesBeforeMeasurement() const override { return prepares_; }
   SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
                        const SolveRequest& req) override {
     const Reply r = replies_.at(requests.size());
     requests.push_back(req);
+    params.push_back(p.params());
     SolveResult out;
     out.status = r.status;
     out.iterations = r.iterations;
@@ -37,6 +42,7 @@ class ScriptedSolver : public OcpSolver {
 
  private:
   std::vector<Reply> replies_;
+  bool prepares_;
 };
 
 // A warm solve that continues a capped one (budget 2 × 20) and fails after 30 iterations is
@@ -68,6 +74,61 @@ TEST(Nmpc, AFailedContinuationIsRetriedWithinWhatIsLeftOfItsBudget) {
   EXPECT_EQ(solver.requests[4].max_iterations, 20);
   EXPECT_EQ(solver.requests[5].max_iterations, 20);
   EXPECT_FALSE(solver.requests[5].warm_start);
+}
+
+// A solver that prepares its warm steps before the measurement (RTI) gets the problem set up
+// with θ̂ from before it; its cold solves and cold retries, and every solve of the other
+// solvers, with the θ̂ after it.
+TEST(Nmpc, PreparedWarmStepsUseTheParametersKnownBeforeTheMeasurement) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  const State x = c.start.state();
+  Params prior = c.vehicle.params, post = c.vehicle.params;
+  post[kMass] *= 1.1;
+  for (const bool prepares : {true, false}) {
+    ScriptedSolver solver({{SolveStatus::kSuccess, 30},
+                           {SolveStatus::kSuccess, 3},
+                           {SolveStatus::kFailure, 20},
+                           {SolveStatus::kSuccess, 12}},
+                          prepares);
+    Nmpc mpc(c, NmpcOptions{}, solver);
+    mpc.solve(0, x, post, &guess, &prior);   // cold
+    mpc.solve(1, x, post, nullptr, &prior);  // warm
+    mpc.solve(2, x, post, nullptr, &prior);  // warm, fails: retried cold
+    ASSERT_EQ(solver.params.size(), 4u);
+    EXPECT_EQ(solver.params[0], post);
+    EXPECT_EQ(solver.params[1], prepares ? prior : post) << "prepares " << prepares;
+    EXPECT_EQ(solver.params[2], prepares ? prior : post) << "prepares " << prepares;
+    EXPECT_EQ(solver.params[3], post);
+  }
+}
+
+// With rti_theta=prior, RTI's warm step reads of the measurement only x̂: a θ̂ updated with it
+// (here 10 % in mass) changes nothing, bit for bit. By default (updated) it moves with it.
+TEST(Nmpc, WithThePriorThetaAnRtiStepDoesNotReadTheParameterUpdate) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  const State x = c.start.state();
+  const Params& prior = c.vehicle.params;
+  Params post = prior;
+  post[kMass] *= 1.1;
+  auto second = [&](OcpSolver& solver, const Params& theta) {
+    Nmpc mpc(c, NmpcOptions{}, solver);
+    mpc.solve(0, x, prior, &guess, &prior);
+    return mpc.solve(1, x, theta, nullptr, &prior).result;
+  };
+  SqpOptions before;
+  before.rti_prior_theta = true;
+  RtiSolver r1(before), r2(before);
+  const SolveResult a = second(r1, prior), b = second(r2, post);
+  ASSERT_EQ(a.solver_status, "rti_step");
+  ASSERT_EQ(b.solver_status, "rti_step");
+  EXPECT_EQ(a.solution.z, b.solution.z);
+  RtiSolver u1, u2;
+  const SolveResult ua = second(u1, prior), ub = second(u2, post);
+  ASSERT_EQ(ua.solver_status, "rti_step");
+  ASSERT_EQ(ub.solver_status, "rti_step");
+  EXPECT_GT((ua.solution.z - ub.solution.z).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 }  // namespace

@@ -131,12 +131,17 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   setSqpOption(o, "qp_max_iter=12");
   setSqpOption(o, "rti_feedback=qp");
   setSqpOption(o, "qp_warm_floor=0.01");
+  EXPECT_FALSE(RtiSolver(o).preparesBeforeMeasurement());
+  setSqpOption(o, "rti_theta=prior");
+  EXPECT_TRUE(RtiSolver(o).preparesBeforeMeasurement());
+  setSqpOption(o, "rti_theta=updated");
+  EXPECT_FALSE(o.rti_prior_theta);
   EXPECT_EQ(o.qp_tol, 1e-7);
   EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
   for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
-                          "rti_feedback=both", "qp_warm_floor=0", "nonsense=1"})
+                          "rti_feedback=both", "rti_theta=new", "qp_warm_floor=0", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 

@@ -49,12 +49,18 @@ class Nmpc {
   /// The first call, or one after reset(), starts cold from `guess` (which must cover at least
   /// horizonAt(j) intervals: it is cut or padded with its last state); later calls shift the
   /// previous solution. The returned step's plan starts at x.
-  NmpcStep solve(int j, const State& x, const Params& theta, const Trajectory* guess = nullptr);
+  /// `prior_theta`: θ̂ before this sample's measurement (the filter's prediction). A warm step
+  /// of a solver that prepares it before the measurement (RTI) is set up with it, so that of
+  /// the measurement it reads only x (a cold retry takes θ again); null: θ throughout.
+  NmpcStep solve(int j, const State& x, const Params& theta, const Trajectory* guess = nullptr,
+                 const Params* prior_theta = nullptr);
   /// Forgets the previous solution (the next solve is cold).
   void reset() { has_previous_ = false; }
   /// Whether the next solve is warm started (it then needs no guess).
   bool warm() const { return has_previous_; }
   const MultipleShootingProblem& problem() const { return problem_; }
+  /// Whether warm steps are prepared before the measurement (OcpSolver's).
+  bool preparesBeforeMeasurement() const { return solver_.preparesBeforeMeasurement(); }
 
  private:
   const Course& course_;

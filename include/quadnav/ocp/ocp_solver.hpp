@@ -20,6 +20,9 @@ class OcpSolver {
   /// with IPOPT's signs); the result's solution is in the same layout.
   virtual SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                const SolveRequest& request) = 0;
+  /// Whether a warm step is prepared before the measurement arrives and reads of it only the
+  /// state x̂ (RTI): its problem is then set up with the parameters known before it (Nmpc).
+  virtual bool preparesBeforeMeasurement() const { return false; }
 };
 
 }  // namespace quadnav

@@ -34,6 +34,10 @@ struct SqpOptions {
   /// Gauss–Newton: ∇²f only (convex as it is).
   HessianApproximation hessian = HessianApproximation::kExact;
   RtiFeedback rti_feedback = RtiFeedback::kSensitivity;  ///< RTI only
+  /// RTI only: the preparation linearises with the θ̂ of this sample's EKF update, so it waits
+  /// for the update (false), or with θ̂ from before it, so that it reads nothing of the
+  /// measurement (true; `--sqp rti_theta=updated|prior`, docs/ocp.md).
+  bool rti_prior_theta = false;
 };
 
 /// Parses "key=value" (as given to --sqp) into `options`; throws std::invalid_argument naming
@@ -84,6 +88,7 @@ class RtiSolver : public OcpSolver {
   explicit RtiSolver(SqpOptions options = {}, RiccatiOptions first = {});
   ~RtiSolver() override;
   std::string name() const override { return "rti"; }
+  bool preparesBeforeMeasurement() const override { return options_.rti_prior_theta; }
   /// The full solve's workspaces and the RTI steps' (linearisation, QP).
   void reserve(const MultipleShootingProblem& problem) override;
   /// prepare() then feedback() when `request` is warm (with duals); the full solve otherwise.
