@@ -172,7 +172,9 @@ TEST(MaxViolation, IsTheLargestViolationAndReusesItsScratch) {
     ASSERT_GT(expected, 0.0);  // the fixture's random point violates something
     EXPECT_EQ(maxViolation(f.problem, f.z), expected);
     EXPECT_EQ(maxViolation(f.problem, f.z, scratch), expected);
-    if (kept) EXPECT_EQ(scratch.g.data(), kept);  // N = 3 after N = 5: no new allocation
+    if (kept) {
+      EXPECT_EQ(scratch.g.data(), kept);  // N = 3 after N = 5: no new allocation
+    }
     kept = scratch.g.data();
   }
 }
