@@ -60,15 +60,7 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
          << obstacleCount(course_seed, range) << (a.rotate ? " --rotate" : "") << " --out run-"
          << index << ".json && quadnav fly run-" << index << ".json --perturb " << a.perturb
          << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise
-         << (a.control.guess != "astar" ? " --guess " + a.control.guess : "")
-         << (a.control.solver != "riccati" ? " --solver " + a.control.solver : "")
-         << (!a.control.hessian.empty() ? " --hessian " + a.control.hessian : "")
-         << (a.control.delay != "none" ? " --delay " + a.control.delay : "")
-         << (!a.control.rotor_fault.empty() ? " --rotor-fault " + a.control.rotor_fault : "");
-  if (a.control.wind > 0.0) replay << " --wind " << a.control.wind;
-  if (a.control.outliers > 0.0) replay << " --outliers " << a.control.outliers;
-  if (a.control.dropout > 0.0) replay << " --dropout " << a.control.dropout;
-  if (!a.control.estimate.empty()) replay << " --estimate " << estimateText(a.control);
+         << controlFlags(a.control);
   return replay.str();
 }
 

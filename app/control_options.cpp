@@ -1,6 +1,8 @@
 #include "control_options.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <filesystem>
 #include <fstream>
 
@@ -213,6 +215,61 @@ std::string estimateText(const ControlArgs& a) {
   std::string s;
   for (const std::string& e : a.estimate) s += (s.empty() ? "" : ",") + e;
   return s.empty() ? "none" : s;
+}
+
+namespace {
+// A value as a shell word: as it is when it needs no quoting (the options' values do not).
+std::string shellWord(const std::string& s) {
+  const bool plain = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string("_.=:@,+-/").find(c) != std::string::npos;
+  });
+  if (plain) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+// The shortest text that reads back as the same double.
+std::string exact(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+}  // namespace
+
+std::string controlFlags(const ControlArgs& a) {
+  const ControlArgs d;
+  std::string f;
+  auto word = [&](const char* flag, const std::string& v, const std::string& dv) {
+    if (v != dv) f += std::string(" ") + flag + " " + shellWord(v);
+  };
+  auto number = [&](const char* flag, double v, double dv) {
+    if (v != dv) f += std::string(" ") + flag + " " + exact(v);
+  };
+  word("--guess", a.guess, d.guess);
+  word("--solver", a.solver, d.solver);
+  word("--hessian", a.hessian, d.hessian);
+  for (const std::string& kv : a.riccati) f += " --riccati " + shellWord(kv);
+  for (const std::string& kv : a.sqp) f += " --sqp " + shellWord(kv);
+  for (const std::string& kv : a.ipopt) f += " --ipopt " + shellWord(kv);
+  number("--effort-weight", a.effort_weight, d.effort_weight);
+  number("--rate-weight", a.rate_weight, d.rate_weight);
+  number("--sharpness", a.sharpness, d.sharpness);
+  number("--terminal-margin", a.terminal_margin, d.terminal_margin);
+  number("--tilt-max", a.tilt_max, d.tilt_max);
+  number("--resolution", a.resolution, d.resolution);
+  number("--max-iter", a.cold_iterations, d.cold_iterations);
+  number("--warm-iter", a.warm_iterations, d.warm_iterations);
+  word("--horizon", a.horizon, d.horizon);
+  number("--horizon-length", a.horizon_length, d.horizon_length);
+  number("--min-horizon", a.min_horizon, d.min_horizon);
+  if (a.no_warm_start) f += " --no-warm-start";
+  word("--delay", a.delay, d.delay);
+  word("--rotor-fault", a.rotor_fault, d.rotor_fault);
+  number("--wind", a.wind, d.wind);
+  number("--outliers", a.outliers, d.outliers);
+  number("--dropout", a.dropout, d.dropout);
+  if (!a.estimate.empty()) f += " --estimate " + estimateText(a);
+  return f;
 }
 
 nlohmann::json faultsJson(const ControlArgs& a) {

@@ -65,6 +65,9 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);
 nlohmann::json faultsJson(const ControlArgs& a);
 /// --estimate as given (the conditions the EKF estimates), e.g. "rotors,wind"; "none" if empty.
 std::string estimateText(const ControlArgs& a);
+/// The flags of `fly` that set up this controller (those that differ from the defaults, each
+/// after a space; numbers exact): what a replay of a verify run needs. No --log-level.
+std::string controlFlags(const ControlArgs& a);
 
 /// Plans the course with A* (or nothing for --guess straight) and builds the first guess;
 /// returns false with `why` set when A* finds no path.

@@ -86,6 +86,21 @@ grep -q '"estimate": "rotors"' "$tmp/rotor/summary.json" || { echo "FAIL: summar
 grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
 grep -q '"rti_theta": "updated"' "$tmp/rti/summary.json" || { echo "FAIL: summary.json does not name RTI's θ̂"; fail=1; }
 grep -q '"rti_theta": null' "$tmp/f/summary.json" || { echo "FAIL: rti_theta is not null for riccati"; fail=1; }
+# A verify run's replay command flies it again, bit for bit, with the controller's options.
+"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
+python3 - "$tmp/replay.jsonl" "$Q" "$tmp/replay" <<'PY' || fail=1
+import json, os, subprocess, sys
+line = json.loads(open(sys.argv[1]).readline())
+cmd = line["replay"]
+for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9"):
+    assert flag in cmd, "FAIL: the replay command lacks " + flag + ": " + cmd
+os.makedirs(sys.argv[3], exist_ok=True)
+cmd = cmd.replace("quadnav ", sys.argv[2] + " ") + " --no-report --out out"
+subprocess.run(cmd, shell=True, cwd=sys.argv[3], capture_output=True)
+s = json.load(open(os.path.join(sys.argv[3], "out", "summary.json")))
+assert (s["success"], s["min_clearance_m"]) == (line["success"], line["min_clearance_m"]), \
+    "FAIL: the replay flew another flight"
+PY
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys
 s = json.load(open(sys.argv[1]))
