@@ -141,12 +141,16 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
       prep.push_back(l.prepare_s);
       qp.push_back(l.qp_iterations);
     }
+    const nlohmann::json& when = summary["control"]["rti_theta"];
+    const char* prepared = when == "prior"     ? " (before the measurement: rti_theta=prior)"
+                           : when == "updated" ? " (after the EKF update: rti_theta=updated)"
+                                               : "";
     std::printf(
-        "phases   feedback median %.2f ms, p99 %.2f ms, max %.2f ms; preparation median %.2f ms; "
+        "phases   feedback median %.2f ms, p99 %.2f ms, max %.2f ms; preparation median %.2f ms%s; "
         "QP iterations per step median %.0f, max %.0f\n",
         1e3 * cs["feedback_median_s"].get<double>(), 1e3 * cs["feedback_p99_s"].get<double>(),
-        1e3 * cs["feedback_max_s"].get<double>(), 1e3 * percentile(prep, 0.5), percentile(qp, 0.5),
-        percentile(qp, 1.0));
+        1e3 * cs["feedback_max_s"].get<double>(), 1e3 * percentile(prep, 0.5), prepared,
+        percentile(qp, 0.5), percentile(qp, 1.0));
   }
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNphysical; ++i)

@@ -76,7 +76,7 @@ head -1 "$tmp/f/plant.csv" | grep -qx 't,px,py,pz,phi,theta,psi,vx,vy,vz,p,q,r,u
 head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_arm,th_Ixx,th_Iyy,th_Izz,th_yaw_coeff,th_thrust_gain,th_drag,th_gravity,u1,u2,u3,u4,status,iterations,solve_time_s,fallback' || { echo "FAIL: steps.csv header"; fail=1; }
 # The other solvers: SQP to convergence, and RTI with its phases in steps.csv.
 expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "$tmp/sqp"
-expect 0 "phases   feedback median" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
+expect 0 "(after the EKF update: rti_theta=updated)" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
 head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded,th_rotor1,th_rotor2,th_rotor3,th_rotor4,th_wind_n,th_wind_e,th_wind_d,sd_rotor1,sd_rotor2,sd_rotor3,sd_rotor4,sd_wind_n,sd_wind_e,sd_wind_d,fault_detected$' || { echo "FAIL: steps.csv has no RTI phase and condition columns"; fail=1; }
 # The operating conditions estimated (model.md version 2): a weak rotor is flown and named.
 expect 2 "--estimate" -- "$Q" fly "$C/default.json" --estimate gusts --out "$tmp/bad_estimate"
