@@ -265,6 +265,57 @@ TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
   }
 }
 
+// A solver whose step 5 spends 120 ms in a preparation phase (reported as prepare_time_s);
+// its plans are the shifted guesses, at once, each with its own first input.
+class PreparingSolver : public OcpSolver {
+ public:
+  explicit PreparingSolver(bool before) : before_(before) {}
+  std::string name() const override { return "preparing"; }
+  bool preparesBeforeMeasurement() const override { return before_; }
+  SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
+                       const SolveRequest&) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (calls_++ == 5) std::this_thread::sleep_for(std::chrono::milliseconds(120));
+    SolveResult out;
+    out.status = SolveStatus::kSuccess;
+    out.solution = start;
+    out.solution.z.segment<kNu>(kNx).array() += 1e-3 * calls_;
+    const NlpDimensions d = p.dimensions();
+    out.solution.lambda = Eigen::VectorXd::Zero(d.constraints);
+    out.solution.lower_multipliers = Eigen::VectorXd::Zero(d.variables);
+    out.solution.upper_multipliers = Eigen::VectorXd::Zero(d.variables);
+    out.prepare_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.solve_time_s = out.prepare_time_s;
+    return out;
+  }
+
+ private:
+  bool before_;
+  int calls_ = 0;
+};
+
+// The measured delay holds the previous input through a preparation that waits for the
+// measurement (RTI's default, rti_theta=updated), not through one that runs before it (prior).
+TEST(ClosedLoop, TheMeasuredDelayCountsAPreparationOnlyWhenItFollowsTheMeasurement) {
+  const Course c = bundledCourse("default");
+  ClosedLoopOptions o;
+  o.delay = DelayMode::kMeasured;
+  const int n = o.plant_substeps;
+  for (const bool before : {false, true}) {
+    PreparingSolver solver(before);
+    const FlightResult r = flyClosedLoop(c, c.vehicle.params, astarGuess(c), o, solver);
+    ASSERT_GT(r.steps.size(), 6u);
+    ASSERT_NE(r.steps[5].u, r.steps[4].u);
+    int held = 0;
+    while (held < n && r.plant.u[5 * n + held] == r.steps[4].u) ++held;
+    if (before)
+      EXPECT_LT(held, n) << "the preparation before the measurement was counted";
+    else
+      EXPECT_EQ(held, n) << "the preparation after the measurement was not counted";
+  }
+}
+
 // A solver whose "converged" plans hover until t = 0.3 s, then pitch the vehicle over: full
 // thrust on the front rotors, none on the back ones.
 class FlippingSolver : public OcpSolver {
