@@ -76,7 +76,8 @@ std::function<void(int, int)> progressLine() {
 }
 
 // What summary.json says about the run's set-up.
-FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double plan_s) {
+FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const OcpSolver& solver,
+                        double plan_s) {
   FlightSetup setup;
   setup.course_file = a.course;
   setup.perturb = a.perturb;
@@ -90,10 +91,9 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, double p
       {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
                                               : nlohmann::json(nullptr)},
       {"delay", a.control.delay},
-      {"rti_theta",
-       a.control.solver == "rti"
-           ? nlohmann::json(sqpOptions(a.control).rti_prior_theta ? "prior" : "updated")
-           : nlohmann::json(nullptr)},
+      {"rti_theta", a.control.solver == "rti"
+                        ? nlohmann::json(solver.preparesBeforeMeasurement() ? "prior" : "updated")
+                        : nlohmann::json(nullptr)},
       {"deterministic", opt.delay != DelayMode::kMeasured},
       {"terminal_margin_steps", a.control.terminal_margin},
       {"guess", a.control.guess},
@@ -234,7 +234,7 @@ int runFly(FlyArgs a) {
   std::fflush(stdout);
   opt.progress = progressLine();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
-  const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, plan_s));
+  const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, *solver, plan_s));
   printFlight(c, a, opt, r, summary, plan_s);
   writeFlightFiles(a.out, c, r, plan, summary);
   if (assets && r.steps.empty()) {

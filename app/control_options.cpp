@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 
@@ -128,12 +127,6 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
   return s;
 }
 
-SqpOptions sqpOptions(const ControlArgs& a) {
-  SqpOptions q;
-  for (const auto& kv : a.sqp) setSqpOption(q, kv);
-  return q;
-}
-
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   if (!a.riccati.empty() && a.solver != "riccati" && a.solver != "rti")
     throw UsageError("--riccati applies to --solver riccati (and rti's first solve), not " +
@@ -149,7 +142,9 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   try {
     RiccatiOptions o;
     for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
-    return makeOcpSolver(a.solver, hessianFor(a), o, sqpOptions(a),
+    SqpOptions q;
+    for (const auto& kv : a.sqp) setSqpOption(q, kv);
+    return makeOcpSolver(a.solver, hessianFor(a), o, q,
                          a.solver == "ipopt" ? ipoptSettings(a) : defaultIpoptSettings());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
@@ -229,11 +224,6 @@ std::string shellWord(const std::string& s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-// The shortest text that reads back as the same double.
-std::string exact(double v) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
 }  // namespace
 
 std::string controlFlags(const ControlArgs& a) {
@@ -243,7 +233,7 @@ std::string controlFlags(const ControlArgs& a) {
     if (v != dv) f += std::string(" ") + flag + " " + shellWord(v);
   };
   auto number = [&](const char* flag, double v, double dv) {
-    if (v != dv) f += std::string(" ") + flag + " " + exact(v);
+    if (v != dv) f += std::string(" ") + flag + " " + formatNumber(v);  // reads back exactly
   };
   word("--guess", a.guess, d.guess);
   word("--solver", a.solver, d.solver);

@@ -50,8 +50,6 @@ std::string hessianFor(const ControlArgs& a);
 /// Applies --log-level; throws UsageError on a bad value.
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
-/// The SQP/RTI options of --sqp; throws std::invalid_argument on a bad one.
-SqpOptions sqpOptions(const ControlArgs& a);
 /// The solver named by --solver with its defaults and overrides (--ipopt, --riccati,
 /// --sqp, --hessian); a bad option is a UsageError.
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a);
