@@ -25,6 +25,7 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   problem_.configure(step.horizon, t0, x, theta);
   PrimalDual start;
   SolveRequest req;
+  req.steps_follow = true;
   if (has_previous_) {
     start = problem_.shift(previous_, previous_N_);
     // Its storage serves the solver's result: kept to the end of the step, it made the first
@@ -58,13 +59,21 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   if (step.warm && opt_.cold_retry && !step.result.converged() && stalled && retry_budget > 0) {
     PrimalDual primal{start.z, {}, {}, {}};
     if (prepared) problem_.configure(step.horizon, t0, x, theta);
-    SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{retry_budget, false});
+    SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{retry_budget, false, true});
+    // The step's times and iterations are both solves'.
     retry.solve_time_s += step.result.solve_time_s;
+    retry.prepare_time_s += step.result.prepare_time_s;
+    retry.warm_up_s += step.result.warm_up_s;
     retry.iterations += step.result.iterations;
-    if (retry.converged() || retry.max_constraint_violation < step.result.max_constraint_violation)
+    if (retry.converged() ||
+        retry.max_constraint_violation < step.result.max_constraint_violation) {
       step.result = retry;
-    else
-      step.result.solve_time_s = retry.solve_time_s, step.result.iterations = retry.iterations;
+    } else {
+      step.result.solve_time_s = retry.solve_time_s;
+      step.result.prepare_time_s = retry.prepare_time_s;
+      step.result.warm_up_s = retry.warm_up_s;
+      step.result.iterations = retry.iterations;
+    }
     step.retried = true;
   }
   step.plan = problem_.unpack(step.result.solution.z);

@@ -247,9 +247,10 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     }
     // Under kMeasured the previous input is held for the time until this input is ready
     // (whole plant sub-steps, rounded up); the EKF predicts with the input averaged over the
-    // period. A preparation phase (RTI) that runs before the measurement does not count.
+    // period. A preparation phase (RTI) that runs before the measurement does not count, nor a
+    // warm-up after the input was known.
     const double ready_s = std::chrono::duration<double>(Clock::now() - t0).count() -
-                           (mpc.preparesBeforeMeasurement() ? entry.prepare_s : 0.0);
+                           (mpc.preparesBeforeMeasurement() ? entry.prepare_s : s.result.warm_up_s);
     const int n = plant.substeps();
     const int held = opt.delay == DelayMode::kMeasured
                          ? std::min(n, static_cast<int>(std::ceil(ready_s / dt * n)))

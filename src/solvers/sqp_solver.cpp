@@ -71,6 +71,12 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.rti_prior_theta = kv.value == "prior";
     return;
   }
+  if (key == "rti_warmup") {
+    if (kv.value != "on" && kv.value != "off")
+      throw std::invalid_argument(flag + " rti_warmup=" + kv.value + ": must be on or off");
+    o.rti_warm_up = kv.value == "on";
+    return;
+  }
   auto number = [&](double& target) { target = ot::number(flag, kv, true); };
   if (key == "tol") return number(o.tol);
   if (key == "constr_viol_tol") return number(o.constr_viol_tol);
@@ -84,7 +90,7 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   }
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                              "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta)");
+                              "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta, rti_warmup)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.
@@ -250,8 +256,20 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     // (unless reserve() did it already).
     const auto t0 = Clock::now();
     ws_->reserve(problem.stages());
-    out.solve_time_s += since(t0);
-    stats_.feedback_s = out.solve_time_s;
+    const double reserve_s = since(t0);
+    // The warm-up: the first RTI step after a full solve found the QP's code and workspaces out
+    // of the caches and took 0.3-0.8 ms longer than the next (docs/benchmarks.md). It runs after
+    // the input is known and is this step's preparation time; nothing of it reaches a result.
+    if (request.steps_follow && options_.rti_warm_up && out.solution.hasDuals() &&
+        out.solution.z.allFinite()) {
+      prepare(problem, out.solution);
+      ws_->prepared = false;
+      out.prepare_time_s = out.warm_up_s = stats_.prepare_s;
+      stats_ = {};
+    }
+    out.solve_time_s += reserve_s + out.prepare_time_s;
+    stats_.prepare_s = out.prepare_time_s;
+    stats_.feedback_s = out.solve_time_s - out.prepare_time_s;
     return out;
   }
   prepare(problem, start);

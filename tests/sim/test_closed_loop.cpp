@@ -265,13 +265,21 @@ TEST(ClosedLoop, TheMeasuredDelayHoldsThePreviousInputForTheComputeTime) {
   }
 }
 
-// A solver whose step 5 spends 120 ms in a preparation phase (reported as prepare_time_s);
-// its plans are the shifted guesses, at once, each with its own first input.
+// When the 120 ms a PreparingSolver spends outside its feedback phase fall: in a preparation
+// after the measurement (RTI's default), in one before it (rti_theta=prior), or in a warm-up
+// after the input is known.
+enum class Preparation { kAfterMeasurement, kBeforeMeasurement, kAfterInput };
+
+// A solver whose step 5 spends 120 ms in a preparation phase or a warm-up (reported as
+// prepare_time_s, and as warm_up_s); its plans are the shifted guesses, at once, each with its
+// own first input.
 class PreparingSolver : public OcpSolver {
  public:
-  explicit PreparingSolver(bool before) : before_(before) {}
+  explicit PreparingSolver(Preparation when) : when_(when) {}
   std::string name() const override { return "preparing"; }
-  bool preparesBeforeMeasurement() const override { return before_; }
+  bool preparesBeforeMeasurement() const override {
+    return when_ == Preparation::kBeforeMeasurement;
+  }
   SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
                        const SolveRequest&) override {
     const auto t0 = std::chrono::steady_clock::now();
@@ -287,32 +295,35 @@ class PreparingSolver : public OcpSolver {
     out.prepare_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.solve_time_s = out.prepare_time_s;
+    if (when_ == Preparation::kAfterInput) out.warm_up_s = out.prepare_time_s;
     return out;
   }
 
  private:
-  bool before_;
+  Preparation when_;
   int calls_ = 0;
 };
 
 // The measured delay holds the previous input through a preparation that waits for the
-// measurement (RTI's default, rti_theta=updated), not through one that runs before it (prior).
+// measurement (RTI's default, rti_theta=updated), not through one that runs before it (prior)
+// nor through a warm-up after the input is known.
 TEST(ClosedLoop, TheMeasuredDelayCountsAPreparationOnlyWhenItFollowsTheMeasurement) {
   const Course c = bundledCourse("default");
   ClosedLoopOptions o;
   o.delay = DelayMode::kMeasured;
   const int n = o.plant_substeps;
-  for (const bool before : {false, true}) {
-    PreparingSolver solver(before);
+  for (const Preparation when : {Preparation::kAfterMeasurement, Preparation::kBeforeMeasurement,
+                                 Preparation::kAfterInput}) {
+    PreparingSolver solver(when);
     const FlightResult r = flyClosedLoop(c, c.vehicle.params, astarGuess(c), o, solver);
     ASSERT_GT(r.steps.size(), 6u);
     ASSERT_NE(r.steps[5].u, r.steps[4].u);
     int held = 0;
     while (held < n && r.plant.u[5 * n + held] == r.steps[4].u) ++held;
-    if (before)
-      EXPECT_LT(held, n) << "the preparation before the measurement was counted";
-    else
+    if (when == Preparation::kAfterMeasurement)
       EXPECT_EQ(held, n) << "the preparation after the measurement was not counted";
+    else
+      EXPECT_LT(held, n) << "a preparation before the measurement or a warm-up was counted";
   }
 }
 

@@ -136,12 +136,17 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_TRUE(RtiSolver(o).preparesBeforeMeasurement());
   setSqpOption(o, "rti_theta=updated");
   EXPECT_FALSE(o.rti_prior_theta);
+  setSqpOption(o, "rti_warmup=off");
+  EXPECT_FALSE(o.rti_warm_up);
+  setSqpOption(o, "rti_warmup=on");
+  EXPECT_TRUE(o.rti_warm_up);
   EXPECT_EQ(o.qp_tol, 1e-7);
   EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
-  for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
-                          "rti_feedback=both", "rti_theta=new", "qp_warm_floor=0", "nonsense=1"})
+  for (const char* bad :
+       {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5", "rti_feedback=both",
+        "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 
@@ -286,6 +291,47 @@ void expectReserveChangesNothing() {
   const SolveResult wb = reserved.solveOcp(next, warm, SolveRequest{20, true});
   EXPECT_EQ(wa.solution.z, wb.solution.z);
   EXPECT_EQ(wa.iterations, wb.iterations);
+}
+
+// The warm-up after a full solve that steps follow (a preparation at its solution, thrown away)
+// is timed as that step's preparation and changes no result, bit for bit: neither the full
+// solve's nor the next RTI step's. Without steps to follow, or with rti_warmup=off, none runs.
+TEST(RtiSolver, TheWarmUpIsTimedAndChangesNoResult) {
+  const Course c = bundledCourse("flyover");
+  MultipleShootingProblem problem(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{problem.pack(astarGuess(c)), {}, {}, {}};
+  SqpOptions off;
+  setSqpOption(off, "rti_warmup=off");
+  RtiSolver warmed, unwarmed(off), single;
+  const SolveResult a = warmed.solveOcp(problem, cold, SolveRequest{200, false, true});
+  const SolveResult b = unwarmed.solveOcp(problem, cold, SolveRequest{200, false, true});
+  const SolveResult s = single.solveOcp(problem, cold, SolveRequest{200, false, false});
+  ASSERT_TRUE(a.converged()) << a.solver_status;
+  EXPECT_EQ(a.solution.z, b.solution.z);
+  EXPECT_EQ(a.solution.z, s.solution.z);
+  EXPECT_GT(a.warm_up_s, 0.0);
+  EXPECT_EQ(a.prepare_time_s, a.warm_up_s);
+  EXPECT_LT(a.prepare_time_s, a.solve_time_s);
+  EXPECT_EQ(warmed.statistics().prepare_s, a.prepare_time_s);
+  EXPECT_EQ(warmed.statistics().qp_iterations, 0);  // the warm-up's QP is no step's
+  for (const SolveResult& r : {b, s}) {
+    EXPECT_EQ(r.prepare_time_s, 0.0);
+    EXPECT_EQ(r.warm_up_s, 0.0);
+  }
+  MultipleShootingProblem next(c, OcpOptions{});
+  State x = problem.unpack(a.solution.z).x[1];
+  x[kVx] += 0.03;
+  next.configure(N - 1, c.timing.sample_time, x, c.vehicle.params);
+  const PrimalDual warm = next.shift(a.solution, N);
+  const SolveResult wa = warmed.solveOcp(next, warm, SolveRequest{20, true, true});
+  const SolveResult wb = unwarmed.solveOcp(next, warm, SolveRequest{20, true, true});
+  ASSERT_EQ(wa.solver_status, "rti_step");
+  EXPECT_EQ(wa.solution.z, wb.solution.z);
+  EXPECT_EQ(wa.solution.lambda, wb.solution.lambda);
+  EXPECT_EQ(wa.qp_iterations, wb.qp_iterations);
+  EXPECT_EQ(wa.warm_up_s, 0.0);
 }
 
 TEST(Reserve, ChangesNoResultOfTheRiccatiSolver) { expectReserveChangesNothing<RiccatiSolver>(); }

@@ -64,9 +64,11 @@ struct SolveResult {
   std::string solver_status;  ///< the backend's own word (e.g. IPOPT's return code)
   int iterations = 0;
   double solve_time_s = 0.0;  ///< wall time of the solve
-  /// Of solve_time_s, the part that needs no measurement (RTI's preparation phase; 0 for the
-  /// solvers that run whole after it).
+  /// Of solve_time_s, the part that needs no measurement (RTI's preparation phase, or its
+  /// warm-up after a full solve; 0 for the solvers that run whole after it).
   double prepare_time_s = 0.0;
+  /// Of prepare_time_s, the part after the input was known (RTI's warm-up).
+  double warm_up_s = 0.0;
   int qp_iterations = 0;  ///< SQP and RTI: interior-point iterations of their QPs
   double objective = 0.0;
   double max_constraint_violation = 0.0;  ///< on the returned point, unscaled
@@ -80,6 +82,9 @@ struct SolveResult {
 struct SolveRequest {
   int max_iterations = 45;
   bool warm_start = false;  ///< start from the given duals as well as the primal point
+  /// Control steps follow that start from this solve (the closed loop): a solver may make
+  /// ready for them after its result is known (RTI's warm-up, docs/ocp.md).
+  bool steps_follow = false;
 };
 
 class NlpSolver {

@@ -38,6 +38,10 @@ struct SqpOptions {
   /// for the update (false), or with θ̂ from before it, so that it reads nothing of the
   /// measurement (true; `--sqp rti_theta=updated|prior`, docs/ocp.md).
   bool rti_prior_theta = false;
+  /// RTI only: after a full solve that later steps continue, one preparation at its solution,
+  /// thrown away, so that the first RTI step finds its code and workspaces in the caches
+  /// (`--sqp rti_warmup=on|off`, docs/ocp.md).
+  bool rti_warm_up = true;
 };
 
 /// Parses "key=value" (as given to --sqp) into `options`; throws std::invalid_argument naming
