@@ -10,6 +10,17 @@ constexpr double kKappaSigma = 1e10;
 double safeguard(double z, double dist, double mu) {
   return std::max(std::min(z, kKappaSigma * mu / dist), mu / (kKappaSigma * dist));
 }
+
+// The slacks of the one-sided rows that their values c satisfy by more than the slack says,
+// moved to c: farther from the bound, so that |c − s| and the barrier term both fall. (Without
+// it, the second-order terms of thousands of inactive obstacle rows — each ~1e-3 — summed in
+// θ's ℓ1 norm and made the line search refuse steps that a single row would not.)
+void resetSlacks(const Stage& s, const Eigen::VectorXd& c, Eigen::VectorXd& slack) {
+  for (int i = 0; i < s.m; ++i) {
+    if (s.row_lo[i] && !s.row_hi[i] && c[i] > slack[i]) slack[i] = c[i];
+    if (s.row_hi[i] && !s.row_lo[i] && c[i] < slack[i]) slack[i] = c[i];
+  }
+}
 }  // namespace
 
 void Iterate::reserve(int N, int rows) {
@@ -62,6 +73,7 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
         ocp.rowJacobian(k, s.w, s.c.data(), s.C);
       }
       finite = finite && s.c.head(s.m).allFinite() && s.C.topRows(s.m).allFinite();
+      if (reset_ && finite) resetSlacks(s, s.c, s.s);
     }
     s.finite = finite && s.grad.allFinite() && s.Hl.allFinite();
   });
@@ -304,12 +316,13 @@ bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
   // Each stage's terms, then their sums in stage order (the same for any thread count).
   eachStage([&](int k) {
     Stage& s = st_[k];
-    s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
-    if (k < N) s.part.sum[1] = (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
     if (s.m > 0) {
       ocp.rowValues(k, s.w_t, s.c_t.data());
+      if (reset_ && s.c_t.head(s.m).allFinite()) resetSlacks(s, s.c_t, s.s_t);
       s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
     }
+    s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
+    if (k < N) s.part.sum[1] = (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
   });
   sumMeasures(theta, phi);
   return std::isfinite(theta) && std::isfinite(phi);

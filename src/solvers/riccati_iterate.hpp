@@ -67,6 +67,9 @@ class Iterate {
   /// Runs the loops over the stages on `pool` (null: on the caller's thread); results are the
   /// same, bit for bit. The pool outlives the iterate's use of it.
   void setPool(StagePool* pool) { pool_ = pool; }
+  /// With the reset, evaluate() and trial() move the slack of a one-sided row to the row's value
+  /// where that lowers |c − s| and the barrier term both (SlackReset; off until set).
+  void setSlackReset(bool on) { reset_ = on; }
   /// The starting point from `start` (flat layout): x_0 = x̂ (or the start's own x_0 with
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
   void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
@@ -82,8 +85,8 @@ class Iterate {
   /// Largest α ≤ 1 keeping primal (or dual) variables a fraction τ inside their bounds.
   double maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) const;
   double maxDualStep(double tau) const;
-  /// θ (ℓ1 infeasibility) and φ (barrier objective) of the trial point w + αΔw, s + αΔs; false
-  /// when not finite.
+  /// θ (ℓ1 infeasibility) and φ (barrier objective) of the trial point w + αΔw, s + αΔs (its
+  /// slacks reset as evaluate() resets them, when the reset is on); false when not finite.
   bool trial(const StageOcp& ocp, double alpha, double mu, const std::vector<RiccatiStage>& kkt,
              double& theta, double& phi);
   /// θ and φ at the current point (after evaluate()).
@@ -140,6 +143,7 @@ class Iterate {
   int N_ = 0;
   int rows_ = -1;
   StagePool* pool_ = nullptr;
+  bool reset_ = false;
 };
 
 }  // namespace quadnav::riccati

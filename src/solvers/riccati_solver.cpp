@@ -63,6 +63,14 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   if (key == "warm_mu_init") return number(o.warm_mu_init);
   if (key == "bound_push") return number(o.bound_push);
   if (key == "warm_bound_push") return number(o.warm_bound_push);
+  if (key == "slack_reset") {
+    if (kv.value != "loop" && kv.value != "on" && kv.value != "off")
+      throw std::invalid_argument(flag + " slack_reset=" + kv.value + ": must be loop, on or off");
+    o.slack_reset = kv.value == "on"    ? SlackReset::kOn
+                    : kv.value == "off" ? SlackReset::kOff
+                                        : SlackReset::kInLoop;
+    return;
+  }
   if (key == "acceptable_iter") {
     o.acceptable_iter = ot::wholeNumber(flag, kv, 0);
     return;
@@ -77,7 +85,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
                               "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
-                              "bound_push, warm_bound_push, threads)");
+                              "bound_push, warm_bound_push, slack_reset, threads)");
 }
 
 struct RiccatiSolver::Workspace {
@@ -124,6 +132,9 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   double mu = warm ? std::max(o.warm_mu_init, start.barrier) : o.mu_init;
   stats_.initial_mu = mu;
   const double mu_min = o.tol / 10.0;
+  const bool reset = o.slack_reset == SlackReset::kOn ||
+                     (o.slack_reset == SlackReset::kInLoop && request.steps_follow);
+  it.setSlackReset(reset);
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
 
   SolveResult out;
@@ -150,7 +161,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool debug = log::enabled(log::Level::kDebug);
   if (debug)
     log::debug("riccati: N = " + std::to_string(N) + ", " + (warm ? "warm" : "cold") +
-               " start, mu = " + std::to_string(mu) +
+               " start, mu = " + std::to_string(mu) + (reset ? ", slack reset" : "") +
                "\n iter    objective    inf_pr   inf_du lg(mu) lg(rg) alpha_du alpha_pr ls");
   double alpha_pr = 0.0, alpha_du = 0.0, delta = 0.0;
   int ls = 0;

@@ -51,6 +51,50 @@ TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulation) {
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
+// The same with the slack reset of the closed loop (slack_reset=on): converged, the plan holds.
+class RiccatiSlackResetCourse : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RiccatiSlackResetCourse, ConvergesAndHoldsOnDenseResimulation) {
+  const Course c = bundledCourse(GetParam());
+  RiccatiOptions o;
+  setRiccatiOption(o, "slack_reset=on");
+  RiccatiSolver solver(o);
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree() << ", terminal "
+                        << chk.terminal_ok;
+}
+
+INSTANTIATE_TEST_SUITE_P(Courses, RiccatiSlackResetCourse,
+                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
+
+// By default (slack_reset=loop) the reset is on in solves that control steps follow and off in
+// a solve alone, bit for bit as `on` and `off`; on the maze it saves iterations (148 → 101).
+TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
+  const Course c = bundledCourse("maze");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  RiccatiOptions on, off;
+  setRiccatiOption(on, "slack_reset=on");
+  setRiccatiOption(off, "slack_reset=off");
+  RiccatiSolver loop, with(on), without(off);
+  const SolveResult alone = loop.solveOcp(p, cold, SolveRequest{200, false, false});
+  const SolveResult in_loop = loop.solveOcp(p, cold, SolveRequest{200, false, true});
+  const SolveResult a = with.solveOcp(p, cold, SolveRequest{200, false, false});
+  const SolveResult b = without.solveOcp(p, cold, SolveRequest{200, false, true});
+  ASSERT_TRUE(a.converged()) << a.solver_status;
+  ASSERT_TRUE(b.converged()) << b.solver_status;
+  EXPECT_EQ(alone.solution.z, b.solution.z);
+  EXPECT_EQ(alone.iterations, b.iterations);
+  EXPECT_EQ(in_loop.solution.z, a.solution.z);
+  EXPECT_EQ(in_loop.iterations, a.iterations);
+  EXPECT_LT(a.iterations, b.iterations);
+  EXPECT_LT(a.max_constraint_violation, 1e-3);
+}
+
 // At tight tolerances both solvers reach the same optimum (rotated, where they stop in
 // different local optima, is documented in docs/ocp.md and left out).
 class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
@@ -213,6 +257,14 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_NE(message("acceptable_iter=1.5").find("whole number"), std::string::npos);
   EXPECT_NE(message("threads=0").find("threads=0: must be a number > 0"), std::string::npos);
   EXPECT_NE(message("threads=65").find("at most 64 threads"), std::string::npos);
+  setRiccatiOption(o, "slack_reset=on");
+  EXPECT_EQ(o.slack_reset, SlackReset::kOn);
+  setRiccatiOption(o, "slack_reset=off");
+  EXPECT_EQ(o.slack_reset, SlackReset::kOff);
+  setRiccatiOption(o, "slack_reset=loop");
+  EXPECT_EQ(o.slack_reset, SlackReset::kInLoop);
+  EXPECT_NE(message("slack_reset=yes").find("slack_reset=yes: must be loop, on or off"),
+            std::string::npos);
 }
 
 }  // namespace

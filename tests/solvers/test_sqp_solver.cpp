@@ -302,9 +302,11 @@ TEST(RtiSolver, TheWarmUpIsTimedAndChangesNoResult) {
   const int N = c.timing.totalSteps();
   problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
   const PrimalDual cold{problem.pack(astarGuess(c)), {}, {}, {}};
-  SqpOptions off;
+  SqpOptions on, off;
   setSqpOption(off, "rti_warmup=off");
-  RtiSolver warmed, unwarmed(off), single;
+  RiccatiOptions first;  // the full solve the same with steps to follow or without
+  setRiccatiOption(first, "slack_reset=on");
+  RtiSolver warmed(on, first), unwarmed(off, first), single(on, first);
   const SolveResult a = warmed.solveOcp(problem, cold, SolveRequest{200, false, true});
   const SolveResult b = unwarmed.solveOcp(problem, cold, SolveRequest{200, false, true});
   const SolveResult s = single.solveOcp(problem, cold, SolveRequest{200, false, false});

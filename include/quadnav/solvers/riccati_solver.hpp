@@ -16,6 +16,15 @@ enum class HessianApproximation {
                  ///< the dynamics or the obstacle rows
 };
 
+/// When the solver moves a one-sided row's slack to the row's value c (docs/ocp.md): where c
+/// satisfies the row by more than the slack says, which lowers both the infeasibility and the
+/// barrier term.
+enum class SlackReset {
+  kOff,
+  kOn,
+  kInLoop,  ///< in solves that control steps follow (SolveRequest::steps_follow), not alone
+};
+
 /// Options of the Riccati interior point; the names and defaults follow IPOPT's where they mean
 /// the same (docs/ocp.md lists them).
 struct RiccatiOptions {
@@ -29,6 +38,7 @@ struct RiccatiOptions {
   double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  SlackReset slack_reset = SlackReset::kInLoop;  ///< `slack_reset=loop|on|off`
   /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
   /// Riccati sweeps relay from thread to thread. Results do not depend on it, bit for bit.
   int threads = 1;
