@@ -83,7 +83,8 @@ struct SolveRequest {
   int max_iterations = 45;
   bool warm_start = false;  ///< start from the given duals as well as the primal point
   /// Control steps follow that start from this solve (the closed loop): a solver may make
-  /// ready for them after its result is known (RTI's warm-up, docs/ocp.md).
+  /// ready for them after its result is known (RTI's warm-up) and take its closed-loop
+  /// settings (the Riccati solver's slack reset; docs/ocp.md).
   bool steps_follow = false;
 };
 
