@@ -258,7 +258,7 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     ws_->reserve(problem.stages());
     const double reserve_s = since(t0);
     // The warm-up: the first RTI step after a full solve found the QP's code and workspaces out
-    // of the caches and took 0.3-0.8 ms longer than the next (docs/benchmarks.md). It runs after
+    // of the caches and took 0.2-0.5 ms longer than the next (docs/benchmarks.md). It runs after
     // the input is known and is this step's preparation time; nothing of it reaches a result.
     if (request.steps_follow && options_.rti_warm_up && out.solution.hasDuals() &&
         out.solution.z.allFinite()) {
