@@ -86,21 +86,18 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.input_noise = a.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
-  setup.control = {
-      {"solver", a.control.solver},
-      {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
-                                              : nlohmann::json(nullptr)},
-      {"delay", a.control.delay},
-      {"rti_theta", a.control.solver == "rti"
-                        ? nlohmann::json(solver.preparesBeforeMeasurement() ? "prior" : "updated")
-                        : nlohmann::json(nullptr)},
-      {"deterministic", opt.delay != DelayMode::kMeasured},
-      {"terminal_margin_steps", a.control.terminal_margin},
-      {"guess", a.control.guess},
-      {"horizon", a.control.horizon},
-      {"estimator", !a.no_estimator},
-      {"estimate", estimateText(a.control)},
-      {"faults", faultsJson(a.control)}};
+  setup.control = {{"solver", a.control.solver},
+                   {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
+                                                           : nlohmann::json(nullptr)},
+                   {"delay", a.control.delay},
+                   {"rti_theta", rtiThetaJson(a.control.solver, solver)},
+                   {"deterministic", opt.delay != DelayMode::kMeasured},
+                   {"terminal_margin_steps", a.control.terminal_margin},
+                   {"guess", a.control.guess},
+                   {"horizon", a.control.horizon},
+                   {"estimator", !a.no_estimator},
+                   {"estimate", estimateText(a.control)},
+                   {"faults", faultsJson(a.control)}};
   return setup;
 }
 

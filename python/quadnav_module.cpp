@@ -154,9 +154,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"hessian",
        solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
       {"delay", delay},
-      {"rti_theta", solver == "rti"
-                        ? nlohmann::json(s->preparesBeforeMeasurement() ? "prior" : "updated")
-                        : nlohmann::json()},
+      {"rti_theta", rtiThetaJson(solver, *s)},
       {"deterministic", opt.delay != DelayMode::kMeasured},
       {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
       {"guess", "astar"},

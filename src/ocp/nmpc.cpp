@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace quadnav {
 
@@ -60,19 +61,19 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
     PrimalDual primal{start.z, {}, {}, {}};
     if (prepared) problem_.configure(step.horizon, t0, x, theta);
     SolveResult retry = solver_.solveOcp(problem_, primal, SolveRequest{retry_budget, false, true});
-    // The step's times and iterations are both solves'.
-    retry.solve_time_s += step.result.solve_time_s;
-    retry.prepare_time_s += step.result.prepare_time_s;
-    retry.warm_up_s += step.result.warm_up_s;
-    retry.iterations += step.result.iterations;
+    // The result kept is the better of the two; its times and iterations are both solves'.
+    auto addCosts = [](SolveResult& to, const SolveResult& from) {
+      to.solve_time_s += from.solve_time_s;
+      to.prepare_time_s += from.prepare_time_s;
+      to.warm_up_s += from.warm_up_s;
+      to.iterations += from.iterations;
+    };
     if (retry.converged() ||
         retry.max_constraint_violation < step.result.max_constraint_violation) {
-      step.result = retry;
+      addCosts(retry, step.result);
+      step.result = std::move(retry);
     } else {
-      step.result.solve_time_s = retry.solve_time_s;
-      step.result.prepare_time_s = retry.prepare_time_s;
-      step.result.warm_up_s = retry.warm_up_s;
-      step.result.iterations = retry.iterations;
+      addCosts(step.result, retry);
     }
     step.retried = true;
   }

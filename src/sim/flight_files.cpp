@@ -18,6 +18,11 @@ nlohmann::json paramsJson(const Params& p) {
 
 }  // namespace
 
+nlohmann::json rtiThetaJson(const std::string& solver_name, const OcpSolver& solver) {
+  if (solver_name != "rti") return nullptr;
+  return solver.preparesBeforeMeasurement() ? "prior" : "updated";
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());

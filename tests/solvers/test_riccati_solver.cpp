@@ -33,41 +33,34 @@ IpoptSettings tightIpopt() {
   return s;
 }
 
-// Every bundled course, default options and exact Hessian: converged, and the plan holds when
+// The open-loop solve of a bundled course from the A* guess: converged, and the plan holds when
 // re-simulated densely (the same check as the IPOPT backend's).
+void expectConvergesAndHolds(const char* course, const RiccatiOptions& options) {
+  const Course c = bundledCourse(course);
+  RiccatiSolver solver(options);
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree() << ", terminal "
+                        << chk.terminal_ok;
+}
+
+// Every bundled course, default options and exact Hessian, and with the slack reset of the
+// closed loop (slack_reset=on).
 class RiccatiCourse : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulation) {
-  const Course c = bundledCourse(GetParam());
-  RiccatiSolver solver;
-  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
-  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
-  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
-  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
-  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree() << ", terminal "
-                        << chk.terminal_ok;
+  expectConvergesAndHolds(GetParam(), RiccatiOptions{});
+}
+
+TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulationWithTheSlackReset) {
+  RiccatiOptions o;
+  setRiccatiOption(o, "slack_reset=on");
+  expectConvergesAndHolds(GetParam(), o);
 }
 
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
-                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
-
-// The same with the slack reset of the closed loop (slack_reset=on): converged, the plan holds.
-class RiccatiSlackResetCourse : public ::testing::TestWithParam<const char*> {};
-
-TEST_P(RiccatiSlackResetCourse, ConvergesAndHoldsOnDenseResimulation) {
-  const Course c = bundledCourse(GetParam());
-  RiccatiOptions o;
-  setRiccatiOption(o, "slack_reset=on");
-  RiccatiSolver solver(o);
-  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
-  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
-  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
-  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
-  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree() << ", terminal "
-                        << chk.terminal_ok;
-}
-
-INSTANTIATE_TEST_SUITE_P(Courses, RiccatiSlackResetCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
 // By default (slack_reset=loop) the reset is on in solves that control steps follow and off in

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "quadnav/course/course.hpp"
+#include "quadnav/ocp/ocp_solver.hpp"
 #include "quadnav/sim/closed_loop.hpp"
 
 namespace quadnav {
@@ -21,6 +22,10 @@ struct FlightSetup {
   nlohmann::json control;  ///< the controller's settings (solver, hessian, delay, …)
   int plant_substeps = 10;
 };
+
+/// summary.json's control.rti_theta: "prior" or "updated" for `--solver rti` (the θ̂ its
+/// preparation takes, from `solver`), null for the other solvers.
+nlohmann::json rtiThetaJson(const std::string& solver_name, const OcpSolver& solver);
 
 /// The columns of steps.csv, in order.
 std::vector<std::string> stepsColumns();
