@@ -12,6 +12,8 @@ ObstacleConstraint::ObstacleConstraint(const EllipticCylinder& obstacle, bool fl
   half_l_ = 0.5 * std::min(o_.semi_axes[0], o_.semi_axes[1]);
   R_ = o_.toLocal();
   inv_axes2_ = o_.semi_axes.cwiseProduct(o_.semi_axes).cwiseInverse();
+  He_.setZero();
+  He_.topLeftCorner<2, 2>() = R_.transpose() * (2.0 * half_l_ * inv_axes2_).asDiagonal() * R_;
 }
 
 double ObstacleConstraint::value(const Eigen::Vector3d& p) const {
@@ -29,12 +31,10 @@ ObstacleEvaluation ObstacleConstraint::evaluate(const Eigen::Vector3d& p) const 
   const double he = half_l_ * (d.cwiseProduct(d).dot(inv_axes2_) - 1.0);
   Eigen::Vector3d ge = Eigen::Vector3d::Zero();
   ge.head<2>() = R_.transpose() * (2.0 * half_l_ * d.cwiseProduct(inv_axes2_));
-  Eigen::Matrix3d He = Eigen::Matrix3d::Zero();
-  He.topLeftCorner<2, 2>() = R_.transpose() * (2.0 * half_l_ * inv_axes2_).asDiagonal() * R_;
   if (!flyable_) {
     r.value = he;
     r.gradient = ge;
-    r.hessian = He;
+    r.hessian = He_;
     return r;
   }
   const double ht = o_.top_z - p[2];
@@ -47,7 +47,7 @@ ObstacleEvaluation ObstacleConstraint::evaluate(const Eigen::Vector3d& p) const 
   r.value = m + std::log(sum) / s_;
   r.gradient = we * ge + wt * gt;
   const Eigen::Vector3d dg = ge - gt;
-  r.hessian = we * He + (s_ * we * wt) * dg * dg.transpose();
+  r.hessian = we * He_ + (s_ * we * wt) * dg * dg.transpose();
   return r;
 }
 

@@ -46,6 +46,7 @@ class ObstacleConstraint {
   double half_l_;      // L/2
   Eigen::Matrix2d R_;  // d = R ([x, y] − centre)
   Eigen::Vector2d inv_axes2_;
+  Eigen::Matrix3d He_;  // ∇²h_e: constant (h_e is quadratic in x, y)
 };
 
 }  // namespace quadnav
