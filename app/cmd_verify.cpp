@@ -97,6 +97,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"noise", a.noise},
               {"solver", a.control.solver},
               {"delay", a.control.delay},
+              {"presolve", a.control.presolve},
               {"faults", faultsJson(a.control)},
               {"estimate", estimateText(a.control)}}}};
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,7 +145,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
                      {"step_max_s", percentile(st, 1.0)},
                      {"feedback_p99_s", percentile(fb, 0.99)},
                      {"fallbacks", r.fallbacks},
-                     {"deadline_misses", r.deadline_misses}};
+                     {"deadline_misses", r.deadline_misses},
+                     {"presolve_s", r.presolve_s}};
   return line;
 }
 

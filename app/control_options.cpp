@@ -99,6 +99,12 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                     "the estimates")
         ->delimiter(',')
         ->check(CLI::IsMember({"rotors", "wind"}));
+    cmd->add_option("--presolve", a.presolve,
+                    "Solve the first step's problem before t = 0, the vehicle waiting at the "
+                    "start, with up to this many iterations (0: no, the first step is a cold "
+                    "solve); its time counts in the total, not as a control step")
+        ->check(nonNegative())
+        ->capture_default_str();
     cmd->add_flag("--no-warm-start", a.no_warm_start,
                   "Start every solve from the shifted primal only");
   }
@@ -187,6 +193,7 @@ NmpcOptions nmpcOptions(const ControlArgs& a) {
 
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   o.nmpc = nmpcOptions(a);
+  o.presolve_iterations = a.presolve;
   try {
     setDelay(o, a.delay);
   } catch (const std::invalid_argument& e) {
@@ -253,6 +260,7 @@ std::string controlFlags(const ControlArgs& a) {
   number("--horizon-length", a.horizon_length, d.horizon_length);
   number("--min-horizon", a.min_horizon, d.min_horizon);
   if (a.no_warm_start) f += " --no-warm-start";
+  number("--presolve", a.presolve, d.presolve);
   word("--delay", a.delay, d.delay);
   word("--rotor-fault", a.rotor_fault, d.rotor_fault);
   number("--wind", a.wind, d.wind);

@@ -33,6 +33,7 @@ struct ControlArgs {
   int horizon_length = NmpcOptions{}.receding_length;
   int min_horizon = NmpcOptions{}.min_horizon;
   bool no_warm_start = false;
+  int presolve = 0;                   ///< presolve's iteration cap, 0: none
   std::string delay = "none";         ///< none, STEPS (≥ 1) or measured
   std::string rotor_fault;            ///< I:F@T, empty: none
   double wind = 0.0;                  ///< mean wind speed [m/s]

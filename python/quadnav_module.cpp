@@ -113,9 +113,11 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
 
 FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std::string& noise,
                   const std::string& solver, const std::string& hessian, const std::string& delay,
-                  double input_noise, bool estimator, double resolution) {
+                  double input_noise, bool estimator, double resolution, int presolve) {
   if (perturb > 1.0) throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
+  if (presolve < 0) throw py::value_error("presolve must be >= 0 (iterations; 0: none)");
   ClosedLoopOptions opt;
+  opt.presolve_iterations = presolve;
   try {
     opt.noise = measurementNoiseFrom(noise);
   } catch (const std::invalid_argument& e) {
@@ -154,6 +156,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"hessian",
        solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
       {"delay", delay},
+      {"presolve", presolve},
       {"rti_theta", rtiThetaJson(solver, *s)},
       {"deterministic", opt.delay != DelayMode::kMeasured},
       {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
@@ -273,9 +276,10 @@ PYBIND11_MODULE(quadnav, m) {
   m.def("fly", &fly, py::arg("course"), py::arg("perturb") = 0.2, py::arg("seed") = 1,
         py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "",
         py::arg("delay") = "none", py::arg("input_noise") = 0.0, py::arg("estimator") = true,
-        py::arg("resolution") = 0.1,
+        py::arg("resolution") = 0.1, py::arg("presolve") = 0,
         "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"
         "course's true_vehicle) with the seed's noise, as `quadnav fly` with the same arguments\n"
         "(the same plant trajectory, bit for bit). delay: 'none', 'measured' or a number of\n"
-        "steps as a string.");
+        "steps as a string. presolve: the first step's problem solved before t = 0 with up to\n"
+        "this many iterations (0: none), as `--presolve`.");
 }

@@ -87,6 +87,22 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     delayed_guess.u.erase(delayed_guess.u.begin(), delayed_guess.u.begin() + d);
   }
   Input previous_input = Input::Constant(hoverThrust(nominal));  // held under kMeasured
+  if (opt.presolve_iterations > 0) {
+    // The vehicle waits at its start (hover inputs already sent over a delay), θ̂ as before any
+    // measurement: the first control step's problem as it will be, but for the noise.
+    const auto t_presolve = Clock::now();
+    State x_first = course.start.state();
+    for (const Input& up : pending)
+      x_first = discreteStep<double, double>(x_first, up, nominal, dt);
+    const NmpcStep p = mpc.presolve(d, x_first, nominal, delayed_guess, opt.presolve_iterations);
+    out.presolve_s = std::chrono::duration<double>(Clock::now() - t_presolve).count();
+    out.presolve_iterations = p.result.iterations;
+    out.presolve_status = p.result.solver_status;
+    out.compute_total_s += out.presolve_s;
+    if (!mpc.warm())
+      log::warning("presolve " + std::string(toString(p.result.status)) + " (" +
+                   p.result.solver_status + "): the first control step starts cold");
+  }
 
   FaultInjector faults(opt.faults, opt.seed, dt);
   State last_y = course.start.state();  // the last measurement delivered

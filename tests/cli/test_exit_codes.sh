@@ -64,6 +64,7 @@ expect 2 "--sqp rti_theta=new: must be prior or updated" -- "$Q" fly "$C/default
 expect 2 "--riccati applies to --solver riccati" -- "$Q" solve "$C/default.json" --solver sqp --riccati tol=1e-4 --out "$tmp/bad"
 expect 2 "--delay 0: expected none, measured" -- "$Q" fly "$C/default.json" --delay 0 --out "$tmp/bad"
 expect 2 "--delay soon: expected none, measured" -- "$Q" verify --runs 1 --delay soon --out "$tmp/bad.jsonl"
+expect 2 "--presolve: must be a number >= 0" -- "$Q" fly "$C/default.json" --presolve -1 --out "$tmp/bad"
 [ -e "$tmp/bad" ] || [ -e "$tmp/bad.jsonl" ] && { echo "FAIL: output written for a bad solver option"; fail=1; }
 [ -e "$tmp/bad" ] && { echo "FAIL: output written for bad options"; fail=1; }
 expect 1 "did not converge" -- "$Q" solve "$C/default.json" --max-iter 2
@@ -87,12 +88,12 @@ grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.
 grep -q '"rti_theta": "updated"' "$tmp/rti/summary.json" || { echo "FAIL: summary.json does not name RTI's θ̂"; fail=1; }
 grep -q '"rti_theta": null' "$tmp/f/summary.json" || { echo "FAIL: rti_theta is not null for riccati"; fail=1; }
 # A verify run's replay command flies it again, bit for bit, with the controller's options.
-"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
+"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
 python3 - "$tmp/replay.jsonl" "$Q" "$tmp/replay" <<'PY' || fail=1
 import json, os, subprocess, sys
 line = json.loads(open(sys.argv[1]).readline())
 cmd = line["replay"]
-for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9"):
+for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9", "--presolve 80"):
     assert flag in cmd, "FAIL: the replay command lacks " + flag + ": " + cmd
 os.makedirs(sys.argv[3], exist_ok=True)
 cmd = cmd.replace("quadnav ", sys.argv[2] + " ") + " --no-report --out out"
@@ -100,6 +101,9 @@ subprocess.run(cmd, shell=True, cwd=sys.argv[3], capture_output=True)
 s = json.load(open(os.path.join(sys.argv[3], "out", "summary.json")))
 assert (s["success"], s["min_clearance_m"]) == (line["success"], line["min_clearance_m"]), \
     "FAIL: the replay flew another flight"
+assert line["batch"]["presolve"] == 80 and s["control"]["presolve"] == 80, "FAIL: presolve not named"
+assert s["compute"]["presolve_iterations"] > 0 and s["compute"]["presolve_status"], \
+    "FAIL: no presolve in the replayed flight's summary"
 PY
 python3 - "$tmp/f/summary.json" <<'PY' || fail=1
 import json, sys

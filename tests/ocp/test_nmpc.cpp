@@ -21,6 +21,7 @@ class ScriptedSolver : public OcpSolver {
       : replies_(std::move(replies)), prepares_(prepares) {}
   std::vector<SolveRequest> requests;
   std::vector<Params> params;  // the problem's θ at each solve
+  std::vector<PrimalDual> starts;
   std::string name() const override { return "scripted"; }
   bool preparesBeforeMeasurement() const override { return prepares_; }
   SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
@@ -28,6 +29,7 @@ class ScriptedSolver : public OcpSolver {
     const Reply r = replies_.at(requests.size());
     requests.push_back(req);
     params.push_back(p.params());
+    starts.push_back(start);
     SolveResult out;
     out.status = r.status;
     out.iterations = r.iterations;
@@ -74,6 +76,47 @@ TEST(Nmpc, AFailedContinuationIsRetriedWithinWhatIsLeftOfItsBudget) {
   EXPECT_EQ(solver.requests[4].max_iterations, 20);
   EXPECT_EQ(solver.requests[5].max_iterations, 20);
   EXPECT_FALSE(solver.requests[5].warm_start);
+}
+
+// A presolve is a cold solve of step 0's problem with its own cap; step 0 then starts warm from
+// its solution unshifted, with x_0 the state measured at step 0, and step 1 shifts as usual.
+// A failed presolve leaves step 0 cold.
+TEST(Nmpc, APresolvedStepStartsWarmFromThePresolveUnshifted) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  const Params& th = c.vehicle.params;
+  const State x = c.start.state();
+  State measured = x;
+  measured[kVx] += 0.01;
+  ScriptedSolver solver(
+      {{SolveStatus::kSuccess, 90}, {SolveStatus::kSuccess, 2}, {SolveStatus::kSuccess, 1}});
+  Nmpc mpc(c, NmpcOptions{}, solver);
+  const NmpcStep pre = mpc.presolve(0, x, th, guess, 150);
+  EXPECT_EQ(pre.result.iterations, 90);
+  EXPECT_TRUE(mpc.warm());
+  mpc.solve(0, measured, th);
+  mpc.solve(1, measured, th);
+  ASSERT_EQ(solver.requests.size(), 3u);
+  EXPECT_EQ(solver.requests[0].max_iterations, 150);
+  EXPECT_FALSE(solver.requests[0].warm_start);
+  EXPECT_TRUE(solver.requests[0].steps_follow);
+  EXPECT_TRUE(solver.requests[1].warm_start);
+  EXPECT_EQ(solver.requests[1].max_iterations, NmpcOptions{}.warm_max_iterations);
+  Eigen::VectorXd expected = solver.starts[0].z;  // the presolve's solution (the scripted
+  expected.head<kNx>() = measured;                // solver returns its start)
+  EXPECT_EQ(solver.starts[1].z, expected);
+  const int n = static_cast<int>(expected.size()), stage = MultipleShootingProblem::kStage;
+  EXPECT_EQ(solver.starts[2].z.segment(stage, n - 2 * stage - kNx),
+            expected.segment(2 * stage, n - 2 * stage - kNx));  // shifted by one stage
+
+  ScriptedSolver failing({{SolveStatus::kFailure, 150}, {SolveStatus::kSuccess, 30}});
+  Nmpc cold(c, NmpcOptions{}, failing);
+  cold.presolve(0, x, th, guess, 150);
+  EXPECT_FALSE(cold.warm());
+  cold.solve(0, measured, th, &guess);
+  ASSERT_EQ(failing.requests.size(), 2u);
+  EXPECT_FALSE(failing.requests[1].warm_start);
+  EXPECT_EQ(failing.requests[1].max_iterations, NmpcOptions{}.cold_max_iterations);
 }
 
 // A solver that prepares its warm steps before the measurement (RTI) gets the problem set up

@@ -98,6 +98,23 @@ def test_fly_rejects_bad_options():
         quadnav.fly(c, delay="0")
     with pytest.raises(ValueError, match="perturb"):
         quadnav.fly(c, perturb=2.0)
+    with pytest.raises(ValueError, match="presolve"):
+        quadnav.fly(c, presolve=-1)
+
+
+def test_a_presolved_flight_matches_the_program(tmp_path):
+    c = quadnav.load_course(COURSE)
+    r = quadnav.fly(c, perturb=0.2, seed=3, presolve=80)
+    assert r.summary["compute"]["presolve_iterations"] > 0
+    assert r.steps["iterations"][0] < 10  # step 0 warm from the presolve
+    subprocess.run([os.environ["QUADNAV"], "fly", COURSE, "--perturb", "0.2", "--seed", "3",
+                    "--presolve", "80", "--no-report", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "plant.csv") as f:
+        program = np.array([[float(v) for v in row] for row in list(csv.reader(f))[1:]])
+    assert np.array_equal(program, r.plant)  # bit for bit
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["control"] == r.summary["control"] and summary["control"]["presolve"] == 80
 
 
 def test_flights_run_in_parallel_threads():

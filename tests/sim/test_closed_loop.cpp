@@ -198,6 +198,39 @@ TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {
   for (std::size_t i = 0; i < a.plant.x.size(); ++i) ASSERT_EQ(a.plant.x[i], b.plant.x[i]) << i;
 }
 
+// With a presolve the first step's problem is solved before t = 0 (counted in the total, not
+// as a step) and step 0 is a warm solve from it; with a one-step delay the presolve solves for
+// t_1, as the first solve does.
+TEST(ClosedLoop, APresolveMakesTheFirstStepAWarmSolve) {
+  const Course c = bundledCourse("default");
+  RiccatiSolver plain, presolved;
+  ClosedLoopOptions o;
+  const FlightResult a = flyClosedLoop(c, perturbed(c, 11), astarGuess(c), o, plain);
+  o.presolve_iterations = 150;
+  const FlightResult b = flyClosedLoop(c, perturbed(c, 11), astarGuess(c), o, presolved);
+  EXPECT_TRUE(b.verdict.success) << (b.verdict.failures.empty() ? "" : b.verdict.failures[0]);
+  EXPECT_EQ(a.presolve_iterations, 0);
+  EXPECT_TRUE(a.presolve_status.empty());
+  EXPECT_EQ(b.presolve_status, "converged");
+  EXPECT_GT(b.presolve_iterations, 10);
+  EXPECT_GT(b.presolve_s, 0.0);
+  EXPECT_LT(b.steps[0].iterations, 10);  // warm from the presolve
+  EXPECT_GT(a.steps[0].iterations, 10);  // cold
+  double steps_s = 0.0;
+  for (const StepLog& l : b.steps) steps_s += l.step_time_s;
+  EXPECT_NEAR(b.compute_total_s, steps_s + b.presolve_s, 1e-9);
+  EXPECT_EQ(b.fallbacks, 0);
+
+  o.delay = DelayMode::kSteps;
+  o.delay_steps = 1;
+  RiccatiSolver delayed;
+  const FlightResult d = flyClosedLoop(c, perturbed(c, 11), astarGuess(c), o, delayed);
+  EXPECT_TRUE(d.verdict.success) << (d.verdict.failures.empty() ? "" : d.verdict.failures[0]);
+  EXPECT_EQ(d.presolve_status, "converged");
+  EXPECT_LT(d.steps[0].iterations, 10);
+  EXPECT_EQ(d.steps[0].horizon, c.timing.totalSteps() - 1);
+}
+
 // With a one-step delay the input computed at step j is applied at step j + 1: the first step
 // applies hover, and step j+1 applies what the solve of step j planned for its own time.
 TEST(ClosedLoop, AOneStepDelayAppliesEachInputOneStepLater) {

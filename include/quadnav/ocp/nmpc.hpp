@@ -54,8 +54,13 @@ class Nmpc {
   /// the measurement it reads only x (a cold retry takes θ again); null: θ throughout.
   NmpcStep solve(int j, const State& x, const Params& theta, const Trajectory* guess = nullptr,
                  const Params* prior_theta = nullptr);
+  /// Solves control step j's problem before the loop starts (the vehicle waiting at x with θ),
+  /// cold from `guess` with up to `max_iterations`: the next solve(j) starts warm from its
+  /// solution, unshifted, with x_0 the measured state. A failed presolve leaves it cold.
+  NmpcStep presolve(int j, const State& x, const Params& theta, const Trajectory& guess,
+                    int max_iterations);
   /// Forgets the previous solution (the next solve is cold).
-  void reset() { has_previous_ = false; }
+  void reset() { has_previous_ = previous_presolved_ = false; }
   /// Whether the next solve is warm started (it then needs no guess).
   bool warm() const { return has_previous_; }
   const MultipleShootingProblem& problem() const { return problem_; }
@@ -71,6 +76,7 @@ class Nmpc {
   int previous_N_ = 0;
   bool has_previous_ = false;
   bool previous_converged_ = false;  ///< whether previous_ is a converged solution
+  bool previous_presolved_ = false;  ///< previous_ solves the next step's problem (presolve())
 };
 
 }  // namespace quadnav

@@ -59,6 +59,10 @@ struct ClosedLoopOptions {
   std::function<Trajectory(int j, const State& x)> reseed_guess;
   FaultOptions faults;
   bool use_estimator = true;  ///< false: the NMPC gets the measurement and nominal θ
+  /// Before t = 0, with the vehicle waiting at its start, solve the first control step's
+  /// problem cold with up to this many iterations (Nmpc::presolve): that step then starts warm.
+  /// Its time counts in compute_total_s, not as a control step. 0: off (the first step is cold).
+  int presolve_iterations = 0;
   DelayMode delay = DelayMode::kNone;
   int delay_steps = 1;  ///< d of DelayMode::kSteps (≥ 1)
   /// Called after every control step with (steps done, steps in all); outside the timed part.
@@ -119,6 +123,11 @@ struct FlightResult {
   int estimator_reinitialisations = 0;  ///< the EKF restarted from a measurement after it was lost
   int outliers = 0, dropouts = 0;       ///< injected by the fault options
   double compute_total_s = 0.0;  ///< all control computation (the planner is added by the caller)
+  /// The presolve (ClosedLoopOptions::presolve_iterations): its time (in compute_total_s),
+  /// iterations and solver status; 0, 0 and "" without one.
+  double presolve_s = 0.0;
+  int presolve_iterations = 0;
+  std::string presolve_status;
   /// What produced the input of the control period in which the flight first left the box or
   /// entered an obstacle (StepLog::input_source: "plan", or the fallback's "track", "hold",
   /// "hover"), else of the period in which it tumbled; empty when it did neither.
