@@ -81,7 +81,7 @@ find_program(NODE node)
 set(REPORT_DIR ${PROJECT_BINARY_DIR}/browser)
 add_test(NAME report_flight_run
   COMMAND $<TARGET_FILE:quadnav> fly ${PROJECT_SOURCE_DIR}/courses/default.json --perturb 0.2
-          --seed 3 --out ${REPORT_DIR}/flight)
+          --seed 3 --presolve 80 --out ${REPORT_DIR}/flight)
 # The batch page from 4 real runs merged with two canned failures (tests/browser/failures.jsonl), so
 # the failure lists and replay commands are rendered too; the canned lines come from a batch of
 # other settings (3 m/s of wind), so the rate per batch setting is drawn as well.

@@ -252,7 +252,7 @@
     if (m.failures && m.failures.length) {
       root.appendChild(el('ul', { class: 'failures' }, m.failures.map((f) => el('li', {}, f))));
     }
-    root.appendChild(figures([
+    const rows = [
       ['min clearance', m.min_clearance_m, 'm'],
       ['max target error in window', m.max_target_error_m, 'm'],
       ['effort', m.effort, 'N²'],
@@ -260,9 +260,14 @@
       ['compute total', comp.total_s, 's'],
       ['step median / p99 / max', [comp.step_median_s, comp.step_p99_s, comp.step_max_s]
         .map((v) => fmt(v === undefined ? null : v * 1e3, 3)).join(' / '), 'ms'],
-      ['fallbacks', comp.fallbacks, ''],
-      ['perturbation', m.perturb === null ? 'course true_vehicle' : m.perturb, ''],
-      ['noise / seed', m.noise + ' / ' + m.seed, '']]));
+      ['fallbacks', comp.fallbacks, '']];
+    if (comp.presolve_iterations > 0) {  // --presolve: before t = 0, in the total, in no step
+      rows.push(['presolve before t = 0 (' + comp.presolve_iterations + ' iterations, ' +
+        comp.presolve_status + '; in the total)', comp.presolve_s * 1e3, 'ms']);
+    }
+    rows.push(['perturbation', m.perturb === null ? 'course true_vehicle' : m.perturb, ''],
+      ['noise / seed', m.noise + ' / ' + m.seed, '']);
+    root.appendChild(figures(rows));
   }
 
   // ---------------------------------------------------------------- batch report
