@@ -125,7 +125,7 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
       cs["total_s"].get<double>(), plan_s, 1e3 * cs["step_median_s"].get<double>(),
       1e3 * cs["step_p99_s"].get<double>(), 1e3 * cs["step_max_s"].get<double>(), r.fallbacks,
       r.capped_applied);
-  if (r.presolve_iterations > 0 || !r.presolve_status.empty())
+  if (!r.presolve_status.empty())
     std::printf("presolve %d iterations, %.1f ms before t = 0 (%s); counted in the total\n",
                 r.presolve_iterations, 1e3 * r.presolve_s, r.presolve_status.c_str());
   std::printf(

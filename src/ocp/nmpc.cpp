@@ -20,6 +20,19 @@ int Nmpc::horizonAt(int j) const {
 
 NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajectory* guess,
                      const Params* prior_theta) {
+  return solveStep(j, x, theta, guess, prior_theta, opt_.cold_max_iterations);
+}
+
+NmpcStep Nmpc::presolve(int j, const State& x, const Params& theta, const Trajectory& guess,
+                        int max_iterations) {
+  reset();
+  NmpcStep step = solveStep(j, x, theta, &guess, nullptr, max_iterations);
+  if (has_previous_) presolved_step_ = j;
+  return step;
+}
+
+NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Trajectory* guess,
+                         const Params* prior_theta, int cold_max_iterations) {
   NmpcStep step;
   step.horizon = horizonAt(j);
   const double t0 = j * course_.timing.sample_time;
@@ -28,13 +41,13 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   SolveRequest req;
   req.steps_follow = true;
   if (has_previous_) {
-    if (previous_presolved_ && previous_N_ == step.horizon) {
+    if (j == presolved_step_) {
       start = std::move(previous_);  // the same problem: unshifted, x_0 measured
       start.z.head<kNx>() = x;
     } else {
       start = problem_.shift(previous_, previous_N_);
     }
-    previous_presolved_ = false;
+    presolved_step_ = -1;
     // Its storage serves the solver's result: kept to the end of the step, it made the first
     // warm step take fresh heap pages (19-28 page faults, 10-15 µs each on these machines).
     previous_ = {};
@@ -46,7 +59,7 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   } else {
     if (!guess) throw std::invalid_argument("Nmpc::solve: a cold solve needs an initial guess");
     start.z = problem_.pack(*guess);
-    req.max_iterations = opt_.cold_max_iterations;
+    req.max_iterations = cold_max_iterations;
   }
   if (!opt_.warm_start) start = PrimalDual{start.z, {}, {}, {}};
   step.warm = req.warm_start && start.hasDuals();
@@ -94,28 +107,6 @@ NmpcStep Nmpc::solve(int j, const State& x, const Params& theta, const Trajector
   } else if (has_previous_) {
     previous_ = start;
     previous_N_ = step.horizon;
-  }
-  return step;
-}
-
-NmpcStep Nmpc::presolve(int j, const State& x, const Params& theta, const Trajectory& guess,
-                        int max_iterations) {
-  NmpcStep step;
-  step.horizon = horizonAt(j);
-  problem_.configure(step.horizon, j * course_.timing.sample_time, x, theta);
-  PrimalDual start;
-  start.z = problem_.pack(guess);
-  SolveRequest req;
-  req.max_iterations = max_iterations;
-  req.steps_follow = true;
-  step.result = solver_.solveOcp(problem_, start, req);
-  step.plan = problem_.unpack(step.result.solution.z);
-  has_previous_ = step.result.solution.z.allFinite() && step.result.status != SolveStatus::kFailure;
-  previous_presolved_ = has_previous_;
-  if (has_previous_) {
-    previous_ = step.result.solution;
-    previous_N_ = step.horizon;
-    previous_converged_ = step.result.converged();
   }
   return step;
 }

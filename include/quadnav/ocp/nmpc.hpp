@@ -60,7 +60,10 @@ class Nmpc {
   NmpcStep presolve(int j, const State& x, const Params& theta, const Trajectory& guess,
                     int max_iterations);
   /// Forgets the previous solution (the next solve is cold).
-  void reset() { has_previous_ = previous_presolved_ = false; }
+  void reset() {
+    has_previous_ = false;
+    presolved_step_ = -1;
+  }
   /// Whether the next solve is warm started (it then needs no guess).
   bool warm() const { return has_previous_; }
   const MultipleShootingProblem& problem() const { return problem_; }
@@ -68,6 +71,10 @@ class Nmpc {
   bool preparesBeforeMeasurement() const { return solver_.preparesBeforeMeasurement(); }
 
  private:
+  // solve(), with the iteration cap of a cold start given (presolve() has its own).
+  NmpcStep solveStep(int j, const State& x, const Params& theta, const Trajectory* guess,
+                     const Params* prior_theta, int cold_max_iterations);
+
   const Course& course_;
   NmpcOptions opt_;
   OcpSolver& solver_;
@@ -76,7 +83,7 @@ class Nmpc {
   int previous_N_ = 0;
   bool has_previous_ = false;
   bool previous_converged_ = false;  ///< whether previous_ is a converged solution
-  bool previous_presolved_ = false;  ///< previous_ solves the next step's problem (presolve())
+  int presolved_step_ = -1;          ///< the step whose problem previous_ solves (presolve())
 };
 
 }  // namespace quadnav
