@@ -261,7 +261,7 @@
       ['step median / p99 / max', [comp.step_median_s, comp.step_p99_s, comp.step_max_s]
         .map((v) => fmt(v === undefined ? null : v * 1e3, 3)).join(' / '), 'ms'],
       ['fallbacks', comp.fallbacks, '']];
-    if (comp.presolve_iterations > 0) {  // --presolve: before t = 0, in the total, in no step
+    if (comp.presolve_status) {  // --presolve (null without one): before t = 0, in the total
       rows.push(['presolve before t = 0 (' + comp.presolve_iterations + ' iterations, ' +
         comp.presolve_status + '; in the total)', comp.presolve_s * 1e3, 'ms']);
     }

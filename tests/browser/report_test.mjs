@@ -98,7 +98,7 @@ try {
     // A flight with --presolve shows it among the figures (summary.json beside the report).
     const summary = JSON.parse(readFileSync(resolve(reportPath, '..', 'summary.json'), 'utf8'));
     const figures = await page.locator('table.figures').first().innerText();
-    if (summary.compute.presolve_iterations > 0 && !/presolve before t = 0/.test(figures))
+    if (summary.compute.presolve_status && !/presolve before t = 0/.test(figures))
       problems.push('the presolve is not among the figures');
   } else {
     // Every reason links to its list; every failed run is listed once with its replay command.
