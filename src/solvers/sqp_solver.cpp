@@ -48,6 +48,7 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
   q.max_iterations = o.qp_max_iterations;
   q.warm = rti;
   q.warm_floor = o.qp_warm_floor;
+  if (rti) q.screen_radius = o.rti_screen;
   return q;
 }
 
@@ -84,13 +85,18 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   if (key == "compl_inf_tol") return number(o.compl_inf_tol);
   if (key == "qp_tol") return number(o.qp_tol);
   if (key == "qp_warm_floor") return number(o.qp_warm_floor);
+  if (key == "rti_screen") {
+    o.rti_screen = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "qp_max_iter") {
     o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
     return;
   }
-  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
-                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                              "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta, rti_warmup)");
+  throw std::invalid_argument(
+      flag + " " + text + ": unknown option '" + key +
+      "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
+      "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta, rti_warmup, rti_screen)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.

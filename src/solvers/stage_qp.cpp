@@ -8,6 +8,10 @@ namespace quadnav {
 
 namespace {
 constexpr double kTau = 0.995;  // fraction to the boundary
+// Rows are left out only beyond this multiple of the last answer's largest |Δp| as well: RTI's
+// steps on the flyover reached 2 m, past a 1 m radius, and every such QP was solved twice
+// (5–15 of a flight's steps; none with this; docs/ocp.md).
+constexpr double kScreenStepFactor = 2.0;
 }  // namespace
 
 void StageQpSolver::RowPattern::find(const QpStage& s) {
@@ -23,6 +27,12 @@ namespace {
 bool moves(const QpStage& s, int k, int i) { return s.free[i] || (k == 0 && i < kNx); }
 bool onPosition(const StageQpSolver::RowPattern& nz, int r) {
   return nz.count[r] > 0 && nz.cols[r][nz.count[r] - 1] < 3;
+}
+// Position row r's value at s.dw; far when Δp must move more than `radius` to reach a bound.
+double positionRow(const QpStage& s, int r) { return s.C.row(r).head<3>().dot(s.dw.head<3>()); }
+bool farFromBounds(const QpStage& s, int r, double radius) {
+  const double v = positionRow(s, r);
+  return std::min(v - s.rl[r], s.ru[r] - v) > radius * s.C.row(r).head<3>().norm();
 }
 }  // namespace
 
@@ -141,11 +151,14 @@ void StageQpSolver::reserve(int N, int rows) {
       q.Cp.setZero(rows_, 3);
       q.nz.cols.resize(rows_);
       q.nz.count.resize(rows_);
+      q.dropped.reserve(rows_);
+      q.keep.assign(rows_, 0);
     }
   }
 }
 
 void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o) {
+  const double radius = std::max(o.screen_radius, kScreenStepFactor * last_step_);
   for (int k = 0; k <= N; ++k) {
     QpStage& s = st[k];
     Ineq& q = in_[k];
@@ -160,11 +173,19 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
       q.uon[j] = std::isfinite(s.hi[i]), q.eu[j] = q.uon[j] != 0.0 ? s.hi[i] : 0.0;
       q.zl[j] = s.zl[i], q.zu[j] = s.zu[i];
     }
+    s.dw.setZero();
+    if (k == 0) s.dw.head<kNx>() = dx0;
     q.row.clear();
+    q.dropped.clear();
     for (const bool position : {false, true}) {
-      for (int r = 0; r < s.m; ++r)
-        if ((std::isfinite(s.rl[r]) || std::isfinite(s.ru[r])) && onPosition(q.nz, r) == position)
+      for (int r = 0; r < s.m; ++r) {
+        if (!(std::isfinite(s.rl[r]) || std::isfinite(s.ru[r])) || onPosition(q.nz, r) != position)
+          continue;
+        if (position && o.screen_radius > 0.0 && !q.keep[r] && farFromBounds(s, r, radius))
+          q.dropped.push_back(r);
+        else
           q.row.push_back(r);
+      }
       if (!position) q.mg = static_cast<int>(q.row.size());
     }
     q.mp = static_cast<int>(q.row.size()) - q.mg;
@@ -182,8 +203,6 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     if (k < N) kkt_[k].J = s.J;
     kkt_[k].H = s.H;
     clearFixed(s, k, kkt_[k].H);
-    s.dw.setZero();
-    if (k == 0) s.dw.head<kNx>() = dx0;
     if (!o.warm) s.lambda.setZero();
     sideValues(s, q, s.dw);
     const double floor = o.warm ? o.warm_floor : 1.0;
@@ -326,18 +345,17 @@ double StageQpSolver::maxStep(int N, bool affine) const {
   return r > 0.0 ? 1.0 / r : std::numeric_limits<double>::infinity();
 }
 
-QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
-                              const QpOptions& o) {
-  QpResult out;
-  reserve(N, static_cast<int>(st[0].C.rows()));
+bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o,
+                            QpResult& out) {
   // Starting point: Δw = 0 but for stage 0's state; slacks and multipliers inside their
   // orthant (at 1 cold; the stages' multipliers, raised to a floor, warm).
   start(st, N, dx0, o);
   double delta = 0.0;
+  const int done = out.iterations;
   for (int iter = 0;; ++iter) {
     double mu = 0.0;
     out.residual = std::max(residuals(st, N, dx0, mu), compl_);
-    out.iterations = iter;
+    out.iterations = done + iter;
     // Non-finite data, or iterates running off (an infeasible QP drives them to infinity).
     if (!std::isfinite(out.residual) || !std::isfinite(mu) || out.residual > 1e20) {
       out.status = QpStatus::kFailure;
@@ -347,7 +365,7 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
       out.status = QpStatus::kSolved;
       break;
     }
-    if (iter >= o.max_iterations) {
+    if (out.iterations >= o.max_iterations) {
       out.status = QpStatus::kIterationCap;
       break;
     }
@@ -361,7 +379,7 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
       ++out.regularisations;
       if (delta > 1e4) {
         out.status = QpStatus::kFailure;
-        return out;
+        return false;
       }
     }
     out.last_regularised = delta > 0.0;
@@ -399,7 +417,36 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
       q.zu.head(m) += alpha * q.dzu.head(m);
     }
   }
+  return true;
+}
+
+bool StageQpSolver::violatesDropped(const std::vector<QpStage>& st, int N, double tol) {
+  bool any = false;
+  for (int k = 0; k <= N; ++k) {
+    Ineq& q = in_[k];
+    for (int r : q.dropped) {
+      const double v = positionRow(st[k], r);
+      if (v < st[k].rl[r] - tol || v > st[k].ru[r] + tol) q.keep[r] = 1, any = true;
+    }
+  }
+  return any;
+}
+
+QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
+                              const QpOptions& o) {
+  QpResult out;
+  reserve(N, static_cast<int>(st[0].C.rows()));
+  for (int k = 0; k <= N; ++k) std::fill(in_[k].keep.begin(), in_[k].keep.end(), 0);
+  for (;;) {
+    if (!iterate(st, N, dx0, o, out)) return out;
+    out.screened = 0;
+    for (int k = 0; k <= N; ++k) out.screened += static_cast<int>(in_[k].dropped.size());
+    if (out.status != QpStatus::kSolved || !violatesDropped(st, N, o.tol)) break;
+    ++out.resolves;
+  }
   for (int k = 0; k <= N; ++k) scatterMultipliers(in_[k], in_[k].zl, in_[k].zu, st[k]);
+  last_step_ = 0.0;
+  for (int k = 0; k <= N; ++k) last_step_ = std::max(last_step_, st[k].dw.head<3>().norm());
   return out;
 }
 

@@ -233,6 +233,92 @@ void recentre(std::vector<QpStage>& st, int N) {
   }
 }
 
+// randomQp with 6 position rows of which 3 lie 5 (in units of the row) below their bound.
+std::vector<QpStage> qpWithFarRows(int N, std::uint64_t seed, const State& dx0) {
+  std::vector<QpStage> st = randomQp(N, seed, 2, dx0, 6);
+  for (QpStage& s : st)
+    for (int r = 5; r < 8; ++r) s.rl[r] -= 5.0 * s.C.row(r).head<3>().norm();
+  return st;
+}
+
+// Rows left out as far from their bounds: the answer is still a KKT point of the whole QP
+// (kkt() reads every row, and a left-out row's multipliers are 0), and the same point as
+// with every row kept.
+TEST_P(StageQpRandom, RowsLeftOutAsFarGiveTheWholeQpsAnswer) {
+  const int N = GetParam();
+  const State dx0 = State::Constant(0.2);
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    std::vector<QpStage> all = qpWithFarRows(N, seed, dx0), screened = all;
+    QpOptions o;
+    StageQpSolver a, b;
+    ASSERT_EQ(a.solve(all, N, dx0, o).status, QpStatus::kSolved);
+    o.screen_radius = 1.0;
+    const QpResult r = b.solve(screened, N, dx0, o);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << "seed " << seed;
+    EXPECT_GE(r.screened, 3 * N) << "seed " << seed;
+    const Kkt e = kkt(screened, N, dx0);
+    EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.primal, 1e-7) << "seed " << seed;
+    EXPECT_LT(e.complementarity, 1e-7) << "seed " << seed;
+    EXPECT_GE(e.min_multiplier, 0.0) << "seed " << seed;
+    for (int k = 0; k <= N; ++k)
+      EXPECT_LT((all[k].dw - screened[k].dw).cwiseAbs().maxCoeff(), 1e-6) << "seed " << seed;
+  }
+}
+
+// A row that looks far at the start but that the answer without it violates: it is put back,
+// and the QP solved again to the answer with every row kept.
+TEST(StageQp, ALeftOutRowTheAnswerViolatesIsPutBack) {
+  const int N = 6;
+  const State dx0 = State::Constant(0.2);
+  std::vector<QpStage> st = randomQp(N, 3, 2, dx0, 1);
+  StageQpSolver free_solver;
+  ASSERT_EQ(free_solver.solve(st, N, dx0, QpOptions{}).status, QpStatus::kSolved);
+  // On stage 3: c = −Δp/|Δp| ≥ −|Δp|/2 cuts the answer off; at the start (Δp = 0) it is
+  // |Δp|/2 from its bound, more than the radius |Δp|/4 (and a fresh solver has no last step).
+  const Eigen::Vector3d dp = st[3].dw.head<3>();
+  ASSERT_GT(dp.norm(), 1e-3);
+  for (QpStage& s : st) {
+    s.dw.setZero();
+    s.lambda.setZero();
+  }
+  QpStage& s = st[3];
+  const int r = s.m++;
+  s.C.row(r).setZero();
+  s.C.row(r).head<3>() = -dp.transpose() / dp.norm();
+  s.rl[r] = -0.5 * dp.norm();
+  std::vector<QpStage> kept = st;
+  QpOptions o;
+  StageQpSolver a, b;
+  ASSERT_EQ(a.solve(kept, N, dx0, o).status, QpStatus::kSolved);
+  o.screen_radius = 0.25 * dp.norm();
+  const QpResult q = b.solve(st, N, dx0, o);
+  ASSERT_EQ(q.status, QpStatus::kSolved);
+  EXPECT_EQ(q.resolves, 1);
+  EXPECT_GT(st[3].yl[r], 1e-3) << "the row put back is active";
+  EXPECT_LT(kkt(st, N, dx0).primal, 1e-7);
+  for (int k = 0; k <= N; ++k) EXPECT_LT((kept[k].dw - st[k].dw).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// The radius widens to twice the last answer's largest |Δp|: a solver that has just taken a
+// long step leaves fewer rows out of the next QP than a fresh one.
+TEST(StageQp, ALongLastStepWidensTheScreen) {
+  const int N = 6;
+  const State dx0 = State::Constant(0.2);
+  QpOptions o;
+  o.screen_radius = 0.01;
+  std::vector<QpStage> first = qpWithFarRows(N, 5, 30.0 * dx0);  // |Δp_0| ≈ 10
+  std::vector<QpStage> second = qpWithFarRows(N, 6, dx0), again = second;
+  StageQpSolver reused, fresh;
+  ASSERT_EQ(reused.solve(first, N, 30.0 * dx0, o).status, QpStatus::kSolved);
+  const QpResult a = reused.solve(second, N, dx0, o);
+  const QpResult b = fresh.solve(again, N, dx0, o);
+  ASSERT_EQ(a.status, QpStatus::kSolved);
+  ASSERT_EQ(b.status, QpStatus::kSolved);
+  EXPECT_EQ(a.screened, 0);
+  EXPECT_GT(b.screened, 0);
+}
+
 TEST(StageQp, WarmStartFromTheLastMultipliersTakesFewerIterations) {
   const int N = 12;
   std::vector<QpStage> st = randomQp(N, 7);

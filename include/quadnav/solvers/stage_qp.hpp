@@ -43,6 +43,11 @@ struct QpOptions {
   /// whose linearisation had moved were blocked at the boundary (30–45 iterations instead of
   /// 8–16 in RTI on the flyover; docs/ocp.md).
   double warm_floor = 0.1;
+  /// Rows on the position alone (box, obstacles) that Δp would have to move more than this
+  /// [m] to reach, and more than twice the last solve's largest |Δp|, are left out of the
+  /// iterations; any of them the answer violates is put back and the QP solved again, so that
+  /// the answer is the whole QP's (its left-out rows hold, with multipliers 0). 0: none left out.
+  double screen_radius = 0.0;
 };
 
 enum class QpStatus { kSolved, kIterationCap, kFailure };
@@ -54,6 +59,9 @@ struct QpResult {
   int regularisations = 0;        ///< Riccati sweeps redone with δ·I added
   bool last_regularised = false;  ///< the last factorisation needed δ > 0: the QP may not be
                                   ///< convex at the returned point
+  int screened = 0;               ///< rows left out at the last solve (QpOptions::screen_radius)
+  int resolves = 0;               ///< solves redone with violated rows put back (iterations
+                                  ///< counts all of them)
 };
 
 /// Solves the QP of stages[0..N]. Workspaces are kept for the next solve of the same size.
@@ -94,9 +102,17 @@ class StageQpSolver {
     Eigen::ArrayXd dtl, dzl, dtu, dzu, atl, azl, atu, azu;  // step, affine step
     Eigen::ArrayXd il, iu, jl, ju;  // 1/t and 1/z (0 where missing), formed once per iteration
     Eigen::ArrayXd av, w;           // a_jᵀv, side weights (scratch)
+    std::vector<int> dropped;       // rows left out (QpOptions::screen_radius)
+    std::vector<char> keep;         // rows never to leave out again in this solve
     int size() const { return nb + mg + mp; }
   };
   void start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o);
+  // The interior-point iterations from start(); false when they stopped at a failed
+  // regularisation (the stages' multipliers are then left as they were).
+  bool iterate(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o,
+               QpResult& out);
+  // Marks the left-out rows that the step violates by more than tol to be kept; true if any.
+  bool violatesDropped(const std::vector<QpStage>& st, int N, double tol);
   void condenseHessian(const std::vector<QpStage>& st, int N);
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
   void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
@@ -108,6 +124,7 @@ class StageQpSolver {
   std::vector<StageVector> rd_;  // stationarity residual per stage
   std::vector<StageVector> hg_;  // H Δw + g per stage, at the Δw of the last residuals()
   double compl_ = 0.0;           // the largest t_i z_i
+  double last_step_ = 0.0;       // the largest |Δp| of the last solve's answer
   int rows_ = 0;
 };
 
