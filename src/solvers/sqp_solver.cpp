@@ -52,6 +52,24 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
   return q;
 }
 
+// RTI's QPs leave rows out only beyond this multiple of the last step's largest |Δp| as well:
+// its steps on the flyover reached 2 m, past the 1 m radius, and every such QP was solved twice
+// (5-15 of a flight's steps; none with this; docs/ocp.md).
+constexpr double kScreenStepFactor = 2.0;
+
+QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
+  QpOptions q = qpOptions(o, true);
+  if (q.screen_radius > 0.0)
+    q.screen_radius = std::max(q.screen_radius, kScreenStepFactor * last_step);
+  return q;
+}
+
+double largestPositionStep(const std::vector<QpStage>& qp, int N) {
+  double r = 0.0;
+  for (int k = 0; k <= N; ++k) r = std::max(r, qp[k].dw.head<3>().norm());
+  return r;
+}
+
 }  // namespace
 
 void setSqpOption(SqpOptions& o, const std::string& text) {
@@ -240,8 +258,9 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
 
 struct RtiSolver::Workspace : QpWorkspace {
   bool prepared = false;
-  QpResult qp_result;    // kSensitivity: the QP solved in the preparation
-  bool invalid = false;  // the linearisation was not finite
+  QpResult qp_result;      // kSensitivity: the QP solved in the preparation
+  bool invalid = false;    // the linearisation was not finite
+  double last_step = 0.0;  // the largest |Δp| of the last step's QP (kScreenStepFactor)
 };
 
 RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
@@ -268,8 +287,10 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     // the input is known and is this step's preparation time; nothing of it reaches a result.
     if (request.steps_follow && options_.rti_warm_up && out.solution.hasDuals() &&
         out.solution.z.allFinite()) {
+      const double last_step = ws_->last_step;
       prepare(problem, out.solution);
       ws_->prepared = false;
+      ws_->last_step = last_step;
       out.prepare_time_s = out.warm_up_s = stats_.prepare_s;
       stats_ = {};
     }
@@ -298,8 +319,10 @@ void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual
     // that QP failed and had to be solved again.)
     ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact);
     if (options_.rti_feedback == RtiFeedback::kSensitivity) {
-      ws.qp_result = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(options_, true));
+      ws.qp_result =
+          ws.qp_solver.solve(ws.qp, N, State::Zero(), rtiQpOptions(options_, ws.last_step));
       stats_.qp_iterations = ws.qp_result.iterations;
+      ws.last_step = largestPositionStep(ws.qp, N);
       // The predictor needs the factors at the solution; a capped QP keeps its status.
       if (ws.qp_result.status != QpStatus::kFailure && !ws.qp_solver.factoriseAtSolution(ws.qp, N))
         ws.qp_result.status = QpStatus::kFailure;
@@ -323,8 +346,9 @@ SolveResult RtiSolver::feedback(const MultipleShootingProblem& problem) {
     const State dx0 = ocp.initialState() - ws.it.firstState();
     QpResult q = ws.qp_result;
     if (options_.rti_feedback == RtiFeedback::kQp) {
-      q = ws.qp_solver.solve(ws.qp, N, dx0, qpOptions(options_, true));
+      q = ws.qp_solver.solve(ws.qp, N, dx0, rtiQpOptions(options_, ws.last_step));
       stats_.qp_iterations = q.iterations;
+      ws.last_step = largestPositionStep(ws.qp, N);
     } else if (q.status != QpStatus::kFailure) {
       ws.qp_solver.sensitivity(ws.qp, N, dx0);
     }

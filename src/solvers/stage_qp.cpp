@@ -8,10 +8,6 @@ namespace quadnav {
 
 namespace {
 constexpr double kTau = 0.995;  // fraction to the boundary
-// Rows are left out only beyond this multiple of the last answer's largest |Δp| as well: RTI's
-// steps on the flyover reached 2 m, past a 1 m radius, and every such QP was solved twice
-// (5–15 of a flight's steps; none with this; docs/ocp.md).
-constexpr double kScreenStepFactor = 2.0;
 }  // namespace
 
 void StageQpSolver::RowPattern::find(const QpStage& s) {
@@ -158,7 +154,6 @@ void StageQpSolver::reserve(int N, int rows) {
 }
 
 void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o) {
-  const double radius = std::max(o.screen_radius, kScreenStepFactor * last_step_);
   for (int k = 0; k <= N; ++k) {
     QpStage& s = st[k];
     Ineq& q = in_[k];
@@ -181,7 +176,7 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
       for (int r = 0; r < s.m; ++r) {
         if (!(std::isfinite(s.rl[r]) || std::isfinite(s.ru[r])) || onPosition(q.nz, r) != position)
           continue;
-        if (position && o.screen_radius > 0.0 && !q.keep[r] && farFromBounds(s, r, radius))
+        if (position && o.screen_radius > 0.0 && !q.keep[r] && farFromBounds(s, r, o.screen_radius))
           q.dropped.push_back(r);
         else
           q.row.push_back(r);
@@ -445,8 +440,6 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     ++out.resolves;
   }
   for (int k = 0; k <= N; ++k) scatterMultipliers(in_[k], in_[k].zl, in_[k].zu, st[k]);
-  last_step_ = 0.0;
-  for (int k = 0; k <= N; ++k) last_step_ = std::max(last_step_, st[k].dw.head<3>().norm());
   return out;
 }
 

@@ -165,24 +165,56 @@ TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
   EXPECT_TRUE(q.verdict.success);
 }
 
+// The QP iterations of an RTI flight's warm steps (Gauss–Newton, as `fly --solver rti`), with
+// `set` changing the options; the flight must succeed.
+template <class Set>
+int rtiWarmQpIterations(const Course& c, Set&& set) {
+  SqpOptions o;
+  o.hessian = HessianApproximation::kGaussNewton;
+  set(o);
+  RtiSolver rti(o);
+  const FlightResult r = flyClosedLoop(c, perturbed(c, 1), astarGuess(c), ClosedLoopOptions{}, rti);
+  EXPECT_TRUE(r.verdict.success);
+  int sum = 0;
+  for (std::size_t k = 1; k < r.steps.size(); ++k) sum += r.steps[k].qp_iterations;
+  return sum;
+}
+
 // RTI's warm QPs start their slacks and multipliers at least qp_warm_floor inside the orthant:
 // at 1e-4 the steps of a QP whose linearisation had moved were blocked at the boundary.
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   const Course c = bundledCourse("flyover");
-  const Trajectory g = astarGuess(c);
-  auto qpIterations = [&](double floor) {
-    SqpOptions o;
-    o.hessian = HessianApproximation::kGaussNewton;  // as `fly --solver rti`
-    o.qp_warm_floor = floor;
-    RtiSolver rti(o);
-    const FlightResult r = flyClosedLoop(c, perturbed(c, 1), g, ClosedLoopOptions{}, rti);
-    EXPECT_TRUE(r.verdict.success) << floor;
-    int sum = 0;
-    for (std::size_t k = 1; k < r.steps.size(); ++k) sum += r.steps[k].qp_iterations;
-    return sum;
-  };
-  const int tiny = qpIterations(1e-4), standard = qpIterations(SqpOptions{}.qp_warm_floor);
+  const int tiny = rtiWarmQpIterations(c, [](SqpOptions& o) { o.qp_warm_floor = 1e-4; });
+  const int standard = rtiWarmQpIterations(c, [](SqpOptions&) {});
   EXPECT_LT(standard, 0.6 * tiny) << standard << " against " << tiny;
+}
+
+// RTI's QPs leave out the rows far from their bounds (rti_screen): on the maze's 27 obstacles
+// its QPs take fewer iterations, and the flight succeeds as with every row kept.
+TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeFewerIterations) {
+  const Course c = bundledCourse("maze");
+  const int all = rtiWarmQpIterations(c, [](SqpOptions& o) { o.rti_screen = 0.0; });
+  const int screened = rtiWarmQpIterations(c, [](SqpOptions&) {});
+  EXPECT_LT(screened, 0.95 * all) << screened << " against " << all;
+}
+
+// RTI's warm-up (a preparation thrown away after each full solve) reaches nothing of a flight:
+// not its QPs' warm starts, nor the last step that widens the rows left out.
+TEST(ClosedLoop, RtiWarmUpLeavesTheFlightBitIdentical) {
+  const Course c = bundledCourse("flyover");
+  const Trajectory g = astarGuess(c);
+  auto fly = [&](bool warm_up) {
+    SqpOptions o;
+    o.hessian = HessianApproximation::kGaussNewton;
+    o.rti_warm_up = warm_up;
+    RtiSolver rti(o);
+    return flyClosedLoop(c, perturbed(c, 2), g, ClosedLoopOptions{}, rti);
+  };
+  const FlightResult a = fly(true), b = fly(false);
+  EXPECT_GT(a.steps[0].prepare_s, 0.0);  // the warm-up is the full solve's preparation time
+  EXPECT_EQ(b.steps[0].prepare_s, 0.0);
+  ASSERT_EQ(a.plant.x.size(), b.plant.x.size());
+  for (std::size_t i = 0; i < a.plant.x.size(); ++i) ASSERT_EQ(a.plant.x[i], b.plant.x[i]) << i;
 }
 
 TEST(ClosedLoop, RiccatiFlightsAreBitIdenticalForTheSameSeed) {

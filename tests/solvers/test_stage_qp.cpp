@@ -144,17 +144,23 @@ TEST_P(StageQpRandom, RowsOnThePositionAloneSolveAsAnyRow) {
   EXPECT_GT(position_multiplier, 1e-2) << "no row on the position is active";
 }
 
-// The solver keeps its workspaces (the condensed Hessian's base among them) from one solve to the
-// next: a second, different QP gets the answer a fresh solver gives, bit for bit.
+// The solver keeps its workspaces (the condensed Hessian's base and the rows left out among
+// them) from one solve to the next: a second, different QP gets the answer a fresh solver
+// gives, bit for bit.
 TEST_P(StageQpRandom, AReusedSolverAnswersAsAFreshOne) {
   const int N = GetParam();
   const State dx0 = State::Constant(0.2);
   std::vector<QpStage> first = randomQp(N, 21, 2, dx0, 3), second = randomQp(N, 22, 2, dx0, 3);
   std::vector<QpStage> again = second;
   StageQpSolver reused, fresh;
-  ASSERT_EQ(reused.solve(first, N, dx0, QpOptions{}).status, QpStatus::kSolved);
-  const QpResult a = reused.solve(second, N, dx0, QpOptions{});
-  const QpResult b = fresh.solve(again, N, dx0, QpOptions{});
+  QpOptions o;
+  o.screen_radius = 0.05;  // rows left out in the first solve alone
+  const QpResult f = reused.solve(first, N, dx0, o);
+  ASSERT_EQ(f.status, QpStatus::kSolved);
+  EXPECT_GT(f.screened, 0);
+  o.screen_radius = 0.0;
+  const QpResult a = reused.solve(second, N, dx0, o);
+  const QpResult b = fresh.solve(again, N, dx0, o);
   ASSERT_EQ(a.status, QpStatus::kSolved);
   EXPECT_EQ(a.iterations, b.iterations);
   for (int k = 0; k <= N; ++k) {
@@ -298,25 +304,6 @@ TEST(StageQp, ALeftOutRowTheAnswerViolatesIsPutBack) {
   EXPECT_GT(st[3].yl[r], 1e-3) << "the row put back is active";
   EXPECT_LT(kkt(st, N, dx0).primal, 1e-7);
   for (int k = 0; k <= N; ++k) EXPECT_LT((kept[k].dw - st[k].dw).cwiseAbs().maxCoeff(), 1e-6);
-}
-
-// The radius widens to twice the last answer's largest |Δp|: a solver that has just taken a
-// long step leaves fewer rows out of the next QP than a fresh one.
-TEST(StageQp, ALongLastStepWidensTheScreen) {
-  const int N = 6;
-  const State dx0 = State::Constant(0.2);
-  QpOptions o;
-  o.screen_radius = 0.01;
-  std::vector<QpStage> first = qpWithFarRows(N, 5, 30.0 * dx0);  // |Δp_0| ≈ 10
-  std::vector<QpStage> second = qpWithFarRows(N, 6, dx0), again = second;
-  StageQpSolver reused, fresh;
-  ASSERT_EQ(reused.solve(first, N, 30.0 * dx0, o).status, QpStatus::kSolved);
-  const QpResult a = reused.solve(second, N, dx0, o);
-  const QpResult b = fresh.solve(again, N, dx0, o);
-  ASSERT_EQ(a.status, QpStatus::kSolved);
-  ASSERT_EQ(b.status, QpStatus::kSolved);
-  EXPECT_EQ(a.screened, 0);
-  EXPECT_GT(b.screened, 0);
 }
 
 TEST(StageQp, WarmStartFromTheLastMultipliersTakesFewerIterations) {

@@ -42,9 +42,10 @@ struct SqpOptions {
   /// thrown away, so that the first RTI step finds its code and workspaces in the caches
   /// (`--sqp rti_warmup=on|off`, docs/ocp.md).
   bool rti_warm_up = true;
-  /// RTI only: QpOptions::screen_radius of its QPs [m] (`--sqp rti_screen=R`, 0: every row
-  /// kept). SQP keeps every row: with an exact Hessian, which rows are in changes when its QPs
-  /// need convexifying, and so the path it takes (docs/ocp.md).
+  /// RTI only: its QPs' QpOptions::screen_radius [m], widened to twice the last step's largest
+  /// |Δp| (`--sqp rti_screen=R`, 0: every row kept). SQP keeps every row: with an exact
+  /// Hessian, which rows are in changes when its QPs need convexifying, and so the path it takes
+  /// (docs/ocp.md).
   double rti_screen = 1.0;
 };
 

@@ -44,9 +44,9 @@ struct QpOptions {
   /// 8–16 in RTI on the flyover; docs/ocp.md).
   double warm_floor = 0.1;
   /// Rows on the position alone (box, obstacles) that Δp would have to move more than this
-  /// [m] to reach, and more than twice the last solve's largest |Δp|, are left out of the
-  /// iterations; any of them the answer violates is put back and the QP solved again, so that
-  /// the answer is the whole QP's (its left-out rows hold, with multipliers 0). 0: none left out.
+  /// [m] to reach, in their linearisation, are left out of the iterations; any of them the
+  /// answer violates is put back and the QP solved again, so that the answer is the whole QP's
+  /// (its left-out rows hold, with multipliers 0). 0: none left out.
   double screen_radius = 0.0;
 };
 
@@ -124,7 +124,6 @@ class StageQpSolver {
   std::vector<StageVector> rd_;  // stationarity residual per stage
   std::vector<StageVector> hg_;  // H Δw + g per stage, at the Δw of the last residuals()
   double compl_ = 0.0;           // the largest t_i z_i
-  double last_step_ = 0.0;       // the largest |Δp| of the last solve's answer
   int rows_ = 0;
 };
 
