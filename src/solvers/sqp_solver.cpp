@@ -48,7 +48,6 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
   q.max_iterations = o.qp_max_iterations;
   q.warm = rti;
   q.warm_floor = o.qp_warm_floor;
-  if (rti) q.screen_radius = o.rti_screen;
   return q;
 }
 
@@ -57,10 +56,10 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
 // (5-15 of a flight's steps; none with this; docs/ocp.md).
 constexpr double kScreenStepFactor = 2.0;
 
+// The options of an RTI step's QP: warm, and rows left out within rti_screen, widened.
 QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   QpOptions q = qpOptions(o, true);
-  if (q.screen_radius > 0.0)
-    q.screen_radius = std::max(q.screen_radius, kScreenStepFactor * last_step);
+  if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }
 
@@ -260,7 +259,7 @@ struct RtiSolver::Workspace : QpWorkspace {
   bool prepared = false;
   QpResult qp_result;      // kSensitivity: the QP solved in the preparation
   bool invalid = false;    // the linearisation was not finite
-  double last_step = 0.0;  // the largest |Δp| of the last step's QP (kScreenStepFactor)
+  double last_step = 0.0;  // the largest |Δp| of the last step's QP answer (feedback())
 };
 
 RtiSolver::RtiSolver(SqpOptions options, RiccatiOptions first)
@@ -287,10 +286,8 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     // the input is known and is this step's preparation time; nothing of it reaches a result.
     if (request.steps_follow && options_.rti_warm_up && out.solution.hasDuals() &&
         out.solution.z.allFinite()) {
-      const double last_step = ws_->last_step;
       prepare(problem, out.solution);
       ws_->prepared = false;
-      ws_->last_step = last_step;
       out.prepare_time_s = out.warm_up_s = stats_.prepare_s;
       stats_ = {};
     }
@@ -322,7 +319,6 @@ void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual
       ws.qp_result =
           ws.qp_solver.solve(ws.qp, N, State::Zero(), rtiQpOptions(options_, ws.last_step));
       stats_.qp_iterations = ws.qp_result.iterations;
-      ws.last_step = largestPositionStep(ws.qp, N);
       // The predictor needs the factors at the solution; a capped QP keeps its status.
       if (ws.qp_result.status != QpStatus::kFailure && !ws.qp_solver.factoriseAtSolution(ws.qp, N))
         ws.qp_result.status = QpStatus::kFailure;
@@ -345,13 +341,15 @@ SolveResult RtiSolver::feedback(const MultipleShootingProblem& problem) {
     // The measured state enters only here: Δx_0 = x̂ − x_0 of the linearisation point.
     const State dx0 = ocp.initialState() - ws.it.firstState();
     QpResult q = ws.qp_result;
-    if (options_.rti_feedback == RtiFeedback::kQp) {
+    const bool solve_qp = options_.rti_feedback == RtiFeedback::kQp;
+    if (solve_qp) {
       q = ws.qp_solver.solve(ws.qp, N, dx0, rtiQpOptions(options_, ws.last_step));
       stats_.qp_iterations = q.iterations;
-      ws.last_step = largestPositionStep(ws.qp, N);
-    } else if (q.status != QpStatus::kFailure) {
-      ws.qp_solver.sensitivity(ws.qp, N, dx0);
     }
+    // The step that widens the next QP's screen: this QP's answer (before the predictor moves
+    // it), recorded here, where a step is taken, so that the warm-up's preparation leaves it.
+    ws.last_step = largestPositionStep(ws.qp, N);
+    if (!solve_qp && q.status != QpStatus::kFailure) ws.qp_solver.sensitivity(ws.qp, N, dx0);
     if (q.status == QpStatus::kFailure) {
       ++stats_.qp_failures;
       word = "qp_failed";

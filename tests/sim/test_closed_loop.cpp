@@ -165,13 +165,10 @@ TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
   EXPECT_TRUE(q.verdict.success);
 }
 
-// The QP iterations of an RTI flight's warm steps (Gauss–Newton, as `fly --solver rti`), with
-// `set` changing the options; the flight must succeed.
-template <class Set>
-int rtiWarmQpIterations(const Course& c, Set&& set) {
-  SqpOptions o;
+// The QP iterations of an RTI flight's warm steps with options `o` (Gauss–Newton, as `fly
+// --solver rti`); the flight must succeed.
+int rtiWarmQpIterations(const Course& c, SqpOptions o) {
   o.hessian = HessianApproximation::kGaussNewton;
-  set(o);
   RtiSolver rti(o);
   const FlightResult r = flyClosedLoop(c, perturbed(c, 1), astarGuess(c), ClosedLoopOptions{}, rti);
   EXPECT_TRUE(r.verdict.success);
@@ -184,8 +181,9 @@ int rtiWarmQpIterations(const Course& c, Set&& set) {
 // at 1e-4 the steps of a QP whose linearisation had moved were blocked at the boundary.
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   const Course c = bundledCourse("flyover");
-  const int tiny = rtiWarmQpIterations(c, [](SqpOptions& o) { o.qp_warm_floor = 1e-4; });
-  const int standard = rtiWarmQpIterations(c, [](SqpOptions&) {});
+  SqpOptions low;
+  low.qp_warm_floor = 1e-4;
+  const int tiny = rtiWarmQpIterations(c, low), standard = rtiWarmQpIterations(c, {});
   EXPECT_LT(standard, 0.6 * tiny) << standard << " against " << tiny;
 }
 
@@ -193,8 +191,9 @@ TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
 // its QPs take fewer iterations, and the flight succeeds as with every row kept.
 TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeFewerIterations) {
   const Course c = bundledCourse("maze");
-  const int all = rtiWarmQpIterations(c, [](SqpOptions& o) { o.rti_screen = 0.0; });
-  const int screened = rtiWarmQpIterations(c, [](SqpOptions&) {});
+  SqpOptions every_row;
+  every_row.rti_screen = 0.0;
+  const int all = rtiWarmQpIterations(c, every_row), screened = rtiWarmQpIterations(c, {});
   EXPECT_LT(screened, 0.95 * all) << screened << " against " << all;
 }
 
