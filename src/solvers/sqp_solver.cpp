@@ -47,7 +47,6 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
   q.tol = std::min(tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
   q.max_iterations = o.qp_max_iterations;
   q.warm = rti;
-  q.warm_floor = o.qp_warm_floor;
   return q;
 }
 
@@ -56,9 +55,15 @@ QpOptions qpOptions(const SqpOptions& o, bool rti) {
 // (5-15 of a flight's steps; none with this; docs/ocp.md).
 constexpr double kScreenStepFactor = 2.0;
 
-// The options of an RTI step's QP: warm, and rows left out within rti_screen, widened.
+// The options of an RTI step's QP: warm, from slacks as far inside as the last step reached
+// (a small step leaves the active sides near their bounds, a large one needs room: with the
+// floor at 0.01 throughout, the flyover's QPs, whose steps reach 1.7 m, took 22-25 % more
+// iterations), and rows left out within rti_screen, widened.
 QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   QpOptions q = qpOptions(o, true);
+  const double f = o.qp_warm_floor;
+  q.warm_floor = o.qp_warm_step > 0.0 ? std::clamp(o.qp_warm_step * last_step, 0.1 * f, f) : f;
+  q.warm_product = f * f;
   if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }
@@ -106,6 +111,10 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.rti_screen = ot::number(flag, kv, false);
     return;
   }
+  if (key == "qp_warm_step") {
+    o.qp_warm_step = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "qp_max_iter") {
     o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
     return;
@@ -113,7 +122,7 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   throw std::invalid_argument(
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-      "qp_max_iter, qp_warm_floor, rti_feedback, rti_theta, rti_warmup, rti_screen)");
+      "qp_max_iter, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, rti_warmup, rti_screen)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.

@@ -204,8 +204,13 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     auto lon = q.lon.head(n), uon = q.uon.head(n);
     q.tl.head(n) = lon * (q.av.head(n) - q.el.head(n)).max(floor) + (1.0 - lon);
     q.tu.head(n) = uon * (q.eu.head(n) - q.av.head(n)).max(floor) + (1.0 - uon);
-    q.zl.head(n) = o.warm ? (lon * q.zl.head(n).max(floor)).eval() : lon.eval();
-    q.zu.head(n) = o.warm ? (uon * q.zu.head(n).max(floor)).eval() : uon.eval();
+    if (o.warm) {
+      q.zl.head(n) = lon * q.zl.head(n).max(o.warm_product / q.tl.head(n));
+      q.zu.head(n) = uon * q.zu.head(n).max(o.warm_product / q.tu.head(n));
+    } else {
+      q.zl.head(n) = lon;
+      q.zu.head(n) = uon;
+    }
     for (Eigen::ArrayXd* v :
          {&q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl, &q.atu, &q.azu})
       v->head(n).setZero();

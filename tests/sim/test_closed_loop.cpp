@@ -187,14 +187,27 @@ TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   EXPECT_LT(standard, 0.6 * tiny) << standard << " against " << tiny;
 }
 
+// RTI's warm slacks start as far inside as the last step reached (qp_warm_step), and every
+// pair at t·z ≥ qp_warm_floor²: after the small steps of narrow10, fewer QP iterations than
+// with every slack at least qp_warm_floor inside.
+TEST(ClosedLoop, RtiQpsStartedNearTheLastStepTakeFewerIterations) {
+  const Course c = bundledCourse("narrow10");
+  SqpOptions fixed;
+  fixed.qp_warm_step = 0.0;
+  const int at_floor = rtiWarmQpIterations(c, fixed), near = rtiWarmQpIterations(c, {});
+  EXPECT_LT(near, 0.95 * at_floor) << near << " against " << at_floor;
+}
+
 // RTI's QPs leave out the rows far from their bounds (rti_screen): on the maze's 27 obstacles
-// its QPs take fewer iterations, and the flight succeeds as with every row kept.
-TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeFewerIterations) {
+// the flight succeeds, its QPs taking no more iterations than with every row kept. (Fewer, until
+// the warm start raised a far row's multiplier only to qp_warm_floor² / t: what leaving rows out
+// saves now is each iteration's time, docs/benchmarks.md.)
+TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeNoMoreIterations) {
   const Course c = bundledCourse("maze");
   SqpOptions every_row;
   every_row.rti_screen = 0.0;
   const int all = rtiWarmQpIterations(c, every_row), screened = rtiWarmQpIterations(c, {});
-  EXPECT_LT(screened, 0.95 * all) << screened << " against " << all;
+  EXPECT_LE(screened, 1.05 * all) << screened << " against " << all;
 }
 
 // RTI's warm-up (a preparation thrown away after each full solve) reaches nothing of a flight:

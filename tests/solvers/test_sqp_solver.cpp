@@ -145,13 +145,16 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_EQ(o.rti_screen, 0.0);
   setSqpOption(o, "rti_screen=2.5");
   EXPECT_EQ(o.rti_screen, 2.5);
+  EXPECT_EQ(o.qp_warm_step, 0.3);
+  setSqpOption(o, "qp_warm_step=0");
+  EXPECT_EQ(o.qp_warm_step, 0.0);
   EXPECT_EQ(o.qp_tol, 1e-7);
   EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
   for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
                           "rti_feedback=both", "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0",
-                          "rti_screen=-1", "rti_screen=inf", "nonsense=1"})
+                          "rti_screen=-1", "rti_screen=inf", "qp_warm_step=-0.1", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 

@@ -28,7 +28,11 @@ struct SqpOptions {
   double qp_tol = 0.0;         ///< the QP interior point's tolerance; 0: 1e-6 for SQP, 1e-5 for RTI
                                ///< (docs/ocp.md)
   int qp_max_iterations = 50;  ///< its iteration cap
-  double qp_warm_floor = QpOptions{}.warm_floor;  ///< RTI: QpOptions::warm_floor of its QPs
+  /// RTI: its QPs' warm slacks start at least qp_warm_step × the last step's largest |Δp|
+  /// inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0: qp_warm_floor), and
+  /// every slack–multiplier pair at t·z ≥ qp_warm_floor² (QpOptions::warm_floor, warm_product).
+  double qp_warm_floor = QpOptions{}.warm_floor;
+  double qp_warm_step = 0.3;  ///< `--sqp qp_warm_step=S`: S above (docs/ocp.md)
   /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
   /// regularisation), every stage's block projected onto the positive semidefinite cone;
   /// Gauss–Newton: ∇²f only (convex as it is).

@@ -39,10 +39,13 @@ struct QpOptions {
   double tol = 1e-8;        ///< max residual of stationarity, equalities and every t_i z_i
   int max_iterations = 50;  ///< interior-point iterations
   bool warm = false;        ///< start from the multipliers already in the stages (RTI)
-  /// Warm multipliers and slacks are raised to at least this: at 1e-4 the first steps of a QP
-  /// whose linearisation had moved were blocked at the boundary (30–45 iterations instead of
-  /// 8–16 in RTI on the flyover; docs/ocp.md).
+  /// Warm slacks are raised to at least this: at 1e-4 the first steps of a QP whose
+  /// linearisation had moved were blocked at the boundary (30–45 iterations instead of 8–16 in
+  /// RTI on the flyover; docs/ocp.md).
   double warm_floor = 0.1;
+  /// Warm multipliers are raised to at least this over their slack: every pair starts with
+  /// t·z ≥ warm_product, a multiplier far from its bound small, one near it large.
+  double warm_product = 0.01;
   /// Rows on the position alone (box, obstacles) that Δp would have to move more than this
   /// [m] to reach, in their linearisation, are left out of the iterations; any of them the
   /// answer violates is put back and the QP solved again, so that the answer is the whole QP's
