@@ -115,8 +115,9 @@ class Iterate {
   void clipSlacks();
   /// The QP of the step at the iterate: Hessian (per stage projected onto the positive
   /// semidefinite cone when `project`), gradient, linearised dynamics, bounds and rows, and the
-  /// iterate's multipliers as the QP's warm start.
-  void buildQp(std::vector<QpStage>& qp, bool project) const;
+  /// iterate's multipliers as the QP's warm start; `position_damping` · I added to the
+  /// positions' block (a Levenberg–Marquardt term on Δp; RTI's, 0 for SQP).
+  void buildQp(std::vector<QpStage>& qp, bool project, double position_damping = 0.0) const;
   /// w += αΔw (into the bounds), the multipliers moved a fraction α to the QP's.
   void applyQpStep(double alpha, const std::vector<QpStage>& qp);
   /// ℓ1 infeasibility θ (defects and row violations) and objective f at w + αΔw, or at the

@@ -20,7 +20,7 @@ void Iterate::clipSlacks() {
   }
 }
 
-void Iterate::buildQp(std::vector<QpStage>& qp, bool project) const {
+void Iterate::buildQp(std::vector<QpStage>& qp, bool project, double position_damping) const {
   constexpr double inf = std::numeric_limits<double>::infinity();
   constexpr double kEigenFloor = 1e-8;
   for (int k = 0; k <= N_; ++k) {
@@ -34,6 +34,7 @@ void Iterate::buildQp(std::vector<QpStage>& qp, bool project) const {
         q.H = eig.eigenvectors() * eig.eigenvalues().cwiseMax(kEigenFloor).asDiagonal() *
               eig.eigenvectors().transpose();
     }
+    q.H.topLeftCorner<3, 3>().diagonal().array() += position_damping;
     q.g = s.grad;
     if (k < N_) {
       q.J = s.J;

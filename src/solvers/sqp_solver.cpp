@@ -64,6 +64,7 @@ QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   const double f = o.qp_warm_floor;
   q.warm_floor = o.qp_warm_step > 0.0 ? std::clamp(o.qp_warm_step * last_step, 0.1 * f, f) : f;
   q.warm_product = f * f;
+  q.split_step = true;
   if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }
@@ -111,6 +112,10 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.rti_screen = ot::number(flag, kv, false);
     return;
   }
+  if (key == "rti_damping") {
+    o.rti_damping = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "qp_warm_step") {
     o.qp_warm_step = ot::number(flag, kv, false);
     return;
@@ -119,10 +124,10 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
     return;
   }
-  throw std::invalid_argument(
-      flag + " " + text + ": unknown option '" + key +
-      "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-      "qp_max_iter, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, rti_warmup, rti_screen)");
+  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
+                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
+                              "qp_max_iter, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, "
+                              "rti_warmup, rti_screen, rti_damping)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.
@@ -323,7 +328,7 @@ void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual
     // Always convex: one QP step, no line search, no second try within the sample. (Trying the
     // exact Hessian unprojected first, as SQP does, was measured to cost steps of 40-60 ms when
     // that QP failed and had to be solved again.)
-    ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact);
+    ws.it.buildQp(ws.qp, options_.hessian == HessianApproximation::kExact, options_.rti_damping);
     if (options_.rti_feedback == RtiFeedback::kSensitivity) {
       ws.qp_result =
           ws.qp_solver.solve(ws.qp, N, State::Zero(), rtiQpOptions(options_, ws.last_step));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace quadnav {
 
@@ -328,21 +329,24 @@ void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, 
   }
 }
 
-// The largest α keeping t + αΔt ≥ 0 and z + αΔz ≥ 0 (may exceed 1): 1 / max(−Δt/t, −Δz/z),
-// with the inverses condenseHessian() formed (1/z = 0 where a side is missing).
-double StageQpSolver::maxStep(int N, bool affine) const {
-  double r = 0.0;
+// The largest α keeping t + αΔt ≥ 0, and the largest keeping z + αΔz ≥ 0 (either may exceed 1):
+// 1 / max(−Δt/t) and 1 / max(−Δz/z), with the inverses condenseHessian() formed (1/z = 0 where a
+// side is missing).
+std::pair<double, double> StageQpSolver::maxSteps(int N, bool affine) const {
+  double rt = 0.0, rz = 0.0;
   for (int k = 0; k <= N; ++k) {
     const Ineq& q = in_[k];
     const int n = q.size();
     if (n == 0) continue;
     const Eigen::ArrayXd &dtl = affine ? q.atl : q.dtl, &dzl = affine ? q.azl : q.dzl;
     const Eigen::ArrayXd &dtu = affine ? q.atu : q.dtu, &dzu = affine ? q.azu : q.dzu;
-    r = std::max(
-        {r, (-dtl.head(n) * q.il.head(n)).maxCoeff(), (-dzl.head(n) * q.jl.head(n)).maxCoeff(),
-         (-dtu.head(n) * q.iu.head(n)).maxCoeff(), (-dzu.head(n) * q.ju.head(n)).maxCoeff()});
+    rt = std::max(
+        {rt, (-dtl.head(n) * q.il.head(n)).maxCoeff(), (-dtu.head(n) * q.iu.head(n)).maxCoeff()});
+    rz = std::max(
+        {rz, (-dzl.head(n) * q.jl.head(n)).maxCoeff(), (-dzu.head(n) * q.ju.head(n)).maxCoeff()});
   }
-  return r > 0.0 ? 1.0 / r : std::numeric_limits<double>::infinity();
+  auto step = [](double r) { return r > 0.0 ? 1.0 / r : std::numeric_limits<double>::infinity(); };
+  return {step(rt), step(rz)};
 }
 
 bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o,
@@ -385,7 +389,8 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
     out.last_regularised = delta > 0.0;
     recover(st, N, true, 0.0);
     // Mehrotra's centring σ = (μ_aff/μ)³, and the corrector on the same factorisation.
-    const double a_aff = std::min(1.0, maxStep(N, true));
+    const auto [aff_t, aff_z] = maxSteps(N, true);
+    const double a_aff = std::min({1.0, aff_t, aff_z});
     double gap = 0.0;
     int n = 0;
     for (int k = 0; k <= N; ++k) {
@@ -403,18 +408,25 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
     condenseGradient(st, N, sigma_mu, true);
     riccatiResolve(kkt_, N, State::Zero());
     recover(st, N, false, sigma_mu);
-    const double alpha = std::min(1.0, kTau * maxStep(N, false));
+    // With `split_step`, the primal (Δw, t) and dual (λ, z) steps of their own lengths to the
+    // boundary: with one length for both, two rows of an obstacle at neighbouring stages could
+    // pass their multiplier back and forth in RTI's QPs, each step cut by the other's side,
+    // until the iteration cap (3 of 400 flights on random courses; docs/ocp.md).
+    const auto [step_t, step_z] = maxSteps(N, false);
+    const double joint = std::min(step_t, step_z);
+    const double alpha = std::min(1.0, kTau * (o.split_step ? step_t : joint));
+    const double alpha_d = std::min(1.0, kTau * (o.split_step ? step_z : joint));
     for (int k = 0; k <= N; ++k) {
       QpStage& s = st[k];
       Ineq& q = in_[k];
       for (int i = 0; i < kNw; ++i)
         if (moves(s, k, i)) s.dw[i] += alpha * kkt_[k].dw[i];
-      s.lambda += alpha * (kkt_[k].lambda - s.lambda);
+      s.lambda += alpha_d * (kkt_[k].lambda - s.lambda);
       const int m = q.size();
       q.tl.head(m) += alpha * q.dtl.head(m);
-      q.zl.head(m) += alpha * q.dzl.head(m);
+      q.zl.head(m) += alpha_d * q.dzl.head(m);
       q.tu.head(m) += alpha * q.dtu.head(m);
-      q.zu.head(m) += alpha * q.dzu.head(m);
+      q.zu.head(m) += alpha_d * q.dzu.head(m);
     }
   }
   return true;

@@ -177,14 +177,17 @@ int rtiWarmQpIterations(const Course& c, SqpOptions o) {
   return sum;
 }
 
-// RTI's warm QPs start their slacks and multipliers at least qp_warm_floor inside the orthant:
-// at 1e-4 the steps of a QP whose linearisation had moved were blocked at the boundary.
+// RTI's warm QPs start their slacks at least qp_warm_floor / 10 inside the orthant, and up to
+// qp_warm_floor after a long step: without the damping the flyover's plan swings by a metre
+// from step to step, and at a floor of 1e-4 its QPs were blocked at the boundary (2394 QP
+// iterations against 1462).
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   const Course c = bundledCourse("flyover");
-  SqpOptions low;
+  SqpOptions low, standard_floor;
+  low.rti_damping = standard_floor.rti_damping = 0.0;
   low.qp_warm_floor = 1e-4;
-  const int tiny = rtiWarmQpIterations(c, low), standard = rtiWarmQpIterations(c, {});
-  EXPECT_LT(standard, 0.6 * tiny) << standard << " against " << tiny;
+  const int tiny = rtiWarmQpIterations(c, low), standard = rtiWarmQpIterations(c, standard_floor);
+  EXPECT_LT(standard, 0.75 * tiny) << standard << " against " << tiny;
 }
 
 // RTI's warm slacks start as far inside as the last step reached (qp_warm_step), and every
@@ -196,6 +199,16 @@ TEST(ClosedLoop, RtiQpsStartedNearTheLastStepTakeFewerIterations) {
   fixed.qp_warm_step = 0.0;
   const int at_floor = rtiWarmQpIterations(c, fixed), near = rtiWarmQpIterations(c, {});
   EXPECT_LT(near, 0.95 * at_floor) << near << " against " << at_floor;
+}
+
+// RTI's damping (rti_damping): without it the flyover's plan swings from step to step, and its
+// QPs take more iterations.
+TEST(ClosedLoop, RtiQpsWithTheDampingTakeFewerIterations) {
+  const Course c = bundledCourse("flyover");
+  SqpOptions free;
+  free.rti_damping = 0.0;
+  const int swinging = rtiWarmQpIterations(c, free), damped = rtiWarmQpIterations(c, {});
+  EXPECT_LT(damped, 0.8 * swinging) << damped << " against " << swinging;
 }
 
 // RTI's QPs leave out the rows far from their bounds (rti_screen): on the maze's 27 obstacles

@@ -145,6 +145,9 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_EQ(o.rti_screen, 0.0);
   setSqpOption(o, "rti_screen=2.5");
   EXPECT_EQ(o.rti_screen, 2.5);
+  EXPECT_EQ(o.rti_damping, 10.0);
+  setSqpOption(o, "rti_damping=0");
+  EXPECT_EQ(o.rti_damping, 0.0);
   EXPECT_EQ(o.qp_warm_step, 0.3);
   setSqpOption(o, "qp_warm_step=0");
   EXPECT_EQ(o.qp_warm_step, 0.0);
@@ -152,9 +155,10 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_EQ(o.qp_warm_floor, 0.01);
   EXPECT_EQ(o.qp_max_iterations, 12);
   EXPECT_EQ(o.rti_feedback, RtiFeedback::kQp);
-  for (const char* bad : {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5",
-                          "rti_feedback=both", "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0",
-                          "rti_screen=-1", "rti_screen=inf", "qp_warm_step=-0.1", "nonsense=1"})
+  for (const char* bad :
+       {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5", "rti_feedback=both",
+        "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0", "rti_screen=-1", "rti_screen=inf",
+        "qp_warm_step=-0.1", "rti_damping=-1", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 
@@ -192,8 +196,47 @@ TEST(RtiSolver, SensitivityFeedbackAgreesWithTheFullQpToSecondOrder) {
   EXPECT_LT((ta.x[0] - x).cwiseAbs().maxCoeff(), 1e-12);  // the plan starts at x̂
 }
 
+// RTI's damping (rti_damping) adds L·|Δp|² to its QPs: the step from a converged plan stays 0,
+// and from a plan that the measured state has moved off it is shorter in position.
+TEST(RtiSolver, TheDampingShortensStepsAndKeepsAConvergedPlan) {
+  const Course c = bundledCourse("default");
+  MultipleShootingProblem p(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  RiccatiOptions tight;
+  for (const char* kv : {"tol=1e-8", "constr_viol_tol=1e-8", "dual_inf_tol=1e-8",
+                         "compl_inf_tol=1e-8", "acceptable_iter=0"})
+    setRiccatiOption(tight, kv);
+  RiccatiSolver full(tight);
+  const SolveResult converged =
+      full.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}}, {200, false});
+  ASSERT_TRUE(converged.converged());
+  const Trajectory t0 = p.unpack(converged.solution.z);
+  // The largest |Δp| over the stages of one RTI step from the converged plan.
+  auto step = [&](double damping) {
+    SqpOptions o;
+    o.hessian = HessianApproximation::kGaussNewton;
+    o.rti_damping = damping;
+    RtiSolver rti(o);
+    const SolveResult r = rti.solveOcp(p, converged.solution, {20, true});
+    EXPECT_EQ(r.solver_status, "rti_step");
+    const Trajectory t = p.unpack(r.solution.z);
+    double d = 0.0;
+    for (int k = 0; k <= N; ++k) d = std::max(d, (t.x[k] - t0.x[k]).head<3>().norm());
+    return d;
+  };
+  for (double damping : {0.0, 10.0, 100.0}) EXPECT_LT(step(damping), 1e-3) << damping;
+  State x = c.start.state();
+  x[kVy] += 0.3;
+  p.configure(N, 0.0, x, c.vehicle.params);
+  const double free = step(0.0), damped = step(10.0);
+  EXPECT_GT(free, 1e-2);
+  EXPECT_LT(damped, 0.8 * free) << damped << " against " << free;
+}
+
 // qp_tol unset is 1e-5 for RTI's step and 1e-6 for SQP's QPs: bit for bit those values given
-// explicitly, and not the other solver's (its QPs stop at another iteration).
+// explicitly, and not the other solver's (its QPs stop at another iteration). RTI's QP is solved
+// for a measured state 1 m/s off the plan: nearer, its warm start meets both tolerances at once.
 TEST(QpTolerance, DefaultsToEachSolversOwn) {
   DefaultCourse d;
   const Course& c = d.c;
@@ -203,7 +246,7 @@ TEST(QpTolerance, DefaultsToEachSolversOwn) {
   const SolveResult converged = full.solveOcp(p, cold, {200, false});
   ASSERT_TRUE(converged.converged());
   State x = c.start.state();
-  x[kVx] += 0.05;
+  x[kVx] += 1.0;
   p.configure(c.timing.totalSteps(), 0.0, x, c.vehicle.params);
   auto with = [](const char* tol) {
     SqpOptions o;
@@ -211,7 +254,9 @@ TEST(QpTolerance, DefaultsToEachSolversOwn) {
     return o;
   };
   auto rtiStep = [&](const char* tol) {
-    RtiSolver rti(with(tol));
+    SqpOptions o = with(tol);
+    o.rti_feedback = RtiFeedback::kQp;  // the QP solved for the measured state
+    RtiSolver rti(o);
     return rti.solveOcp(p, converged.solution, {20, true});
   };
   const SolveResult rti = rtiStep(nullptr), rti5 = rtiStep("1e-5"), rti6 = rtiStep("1e-6");

@@ -106,11 +106,12 @@ class StageQpRandom : public ::testing::TestWithParam<int> {};
 
 // Solves randomQp(N, seed, 2, dx0, position_rows) and checks that the answer is a KKT point
 // (a convex QP's KKT point is its solution: checking the conditions checks the answer).
-std::vector<QpStage> solveToKktPoint(int N, std::uint64_t seed, int position_rows, Kkt& e) {
+std::vector<QpStage> solveToKktPoint(int N, std::uint64_t seed, int position_rows, Kkt& e,
+                                     const QpOptions& o = {}) {
   const State dx0 = State::Constant(0.2);
   std::vector<QpStage> st = randomQp(N, seed, 2, dx0, position_rows);
   StageQpSolver solver;
-  const QpResult r = solver.solve(st, N, dx0, QpOptions{});
+  const QpResult r = solver.solve(st, N, dx0, o);
   EXPECT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
   e = kkt(st, N, dx0);
   EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
@@ -129,6 +130,18 @@ TEST_P(StageQpRandom, SolutionSatisfiesTheKktConditionsWithActiveInequalities) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Horizons, StageQpRandom, ::testing::Values(1, 3, 12));
+
+// Slacks and multipliers stepping each to their own boundary (QpOptions::split_step, RTI's)
+// reach the same kind of answer: a KKT point with active inequalities, rows on the position too.
+TEST_P(StageQpRandom, SplitStepsSolveTheQpToAKktPoint) {
+  QpOptions split;
+  split.split_step = true;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    Kkt e;
+    solveToKktPoint(GetParam(), seed, 4, e, split);
+    EXPECT_GT(e.max_multiplier, 1e-2) << "seed " << seed << ": no inequality is active";
+  }
+}
 
 // Rows on the position alone (the box and the obstacles) go through the solver's dense m×3
 // block, the others through their sparsity pattern: both, mixed in one stage, solve the QP.

@@ -31,7 +31,7 @@ struct SqpOptions {
   /// RTI: its QPs' warm slacks start at least qp_warm_step × the last step's largest |Δp|
   /// inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0: qp_warm_floor), and
   /// every slack–multiplier pair at t·z ≥ qp_warm_floor² (QpOptions::warm_floor, warm_product).
-  double qp_warm_floor = QpOptions{}.warm_floor;
+  double qp_warm_floor = 0.01;
   double qp_warm_step = 0.3;  ///< `--sqp qp_warm_step=S`: S above (docs/ocp.md)
   /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
   /// regularisation), every stage's block projected onto the positive semidefinite cone;
@@ -51,6 +51,11 @@ struct SqpOptions {
   /// Hessian, which rows are in changes when its QPs need convexifying, and so the path it takes
   /// (docs/ocp.md).
   double rti_screen = 1.0;
+  /// RTI only: L · |Δp_k|² added to its QPs' objective at every stage (`--sqp rti_damping=L`,
+  /// 0: none), a Levenberg–Marquardt term on the positions, which have no curvature in the
+  /// Gauss–Newton Hessian: without it the flyover's plan swung ±1.5 m from step to step. A step
+  /// of 0 is unchanged by it, so RTI's fixed points are too (docs/ocp.md).
+  double rti_damping = 10.0;
 };
 
 /// Parses "key=value" (as given to --sqp) into `options`; throws std::invalid_argument naming

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "quadnav/ocp/stage_ocp.hpp"
@@ -46,6 +47,9 @@ struct QpOptions {
   /// Warm multipliers are raised to at least this over their slack: every pair starts with
   /// t·z ≥ warm_product, a multiplier far from its bound small, one near it large.
   double warm_product = 0.01;
+  /// Slacks and multipliers step each to their own boundary (HPIPM's split step; RTI's QPs),
+  /// not all by the shorter of the two (SQP's, whose path to its optimum it would change).
+  bool split_step = false;
   /// Rows on the position alone (box, obstacles) that Δp would have to move more than this
   /// [m] to reach, in their linearisation, are left out of the iterations; any of them the
   /// answer violates is put back and the QP solved again, so that the answer is the whole QP's
@@ -119,7 +123,8 @@ class StageQpSolver {
   void condenseHessian(const std::vector<QpStage>& st, int N);
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
   void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
-  double maxStep(int N, bool affine) const;
+  // The largest steps of the slacks and of the multipliers to their boundary (may exceed 1).
+  std::pair<double, double> maxSteps(int N, bool affine) const;
   // The largest KKT residual, and μ; leaves H Δw + g in hg_ and the dynamics residuals in kkt_'s b.
   double residuals(const std::vector<QpStage>& st, int N, const State& dx0, double& mu);
   std::vector<Ineq> in_;
