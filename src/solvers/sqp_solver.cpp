@@ -57,8 +57,8 @@ constexpr double kScreenStepFactor = 2.0;
 
 // The options of an RTI step's QP: warm, from slacks as far inside as the last step reached
 // (a small step leaves the active sides near their bounds, a large one needs room: with the
-// floor at 0.01 throughout, the flyover's QPs, whose steps reach 1.7 m, took 22-25 % more
-// iterations), and rows left out within rti_screen, widened.
+// floor fixed at qp_warm_floor the bundled courses' QPs took 13 % more iterations; docs/ocp.md),
+// split steps, and rows left out within rti_screen, widened.
 QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   QpOptions q = qpOptions(o, true);
   const double f = o.qp_warm_floor;
