@@ -199,17 +199,16 @@ TEST(RtiSolver, SensitivityFeedbackAgreesWithTheFullQpToSecondOrder) {
 // RTI's damping (rti_damping) adds L·|Δp|² to its QPs: the step from a converged plan stays 0,
 // and from a plan that the measured state has moved off it is shorter in position.
 TEST(RtiSolver, TheDampingShortensStepsAndKeepsAConvergedPlan) {
-  const Course c = bundledCourse("default");
-  MultipleShootingProblem p(c, OcpOptions{});
+  DefaultCourse d;
+  const Course& c = d.c;
+  MultipleShootingProblem& p = d.p;
   const int N = c.timing.totalSteps();
-  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
   RiccatiOptions tight;
   for (const char* kv : {"tol=1e-8", "constr_viol_tol=1e-8", "dual_inf_tol=1e-8",
                          "compl_inf_tol=1e-8", "acceptable_iter=0"})
     setRiccatiOption(tight, kv);
   RiccatiSolver full(tight);
-  const SolveResult converged =
-      full.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}}, {200, false});
+  const SolveResult converged = full.solveOcp(p, d.cold, {200, false});
   ASSERT_TRUE(converged.converged());
   const Trajectory t0 = p.unpack(converged.solution.z);
   // The largest |Δp| over the stages of one RTI step from the converged plan.
