@@ -40,11 +40,19 @@ constexpr double kSqpQpTol = 1e-6;
 constexpr double kRtiQpTol = 1e-5;
 
 // The QP options of SQP's QPs (cold) or of RTI's step (`rti`: warm, its own default tolerance).
-QpOptions qpOptions(const SqpOptions& o, bool rti) {
+// `error` is SQP's largest error at the iterate its QP is built at.
+QpOptions qpOptions(const SqpOptions& o, bool rti, double error = 0.0) {
   QpOptions q;
   const double tol = o.qp_tol > 0.0 ? o.qp_tol : rti ? kRtiQpTol : kSqpQpTol;
   // The QP's complementarity becomes the NLP's at the step: keep it below the NLP's tolerance.
-  q.tol = std::min(tol, 0.1 * std::min(o.tol, o.compl_inf_tol));
+  const double floor = 0.1 * std::min(o.tol, o.compl_inf_tol);
+  // SQP's own default tightens with the square of its error, down to that floor: its QPs are
+  // the same at every NLP tolerance until the error falls below 1e-3, so a tighter tolerance
+  // continues the path of the default one (to the same optimum) instead of taking another.
+  // Held at the floor from the start, on the flyover it had reached another local optimum
+  // (28.278 against 28.518 at the default tolerances and IPOPT's; docs/ocp.md).
+  q.tol =
+      o.qp_tol > 0.0 || rti ? std::min(tol, floor) : std::min(tol, std::max(floor, error * error));
   q.max_iterations = o.qp_max_iterations;
   q.warm = rti;
   return q;
@@ -194,6 +202,7 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
       log::debug(line);
     }
     if (converged(e, o)) return finish(SolveStatus::kSuccess, "converged", iter);
+    const double error = std::max({e.scaled0, e.primal, e.dual, e.compl0});
     if (iter >= request.max_iterations)
       return finish(SolveStatus::kIterationCap, "iteration_cap", iter);
 
@@ -205,7 +214,7 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     auto solveQp = [&](bool project) {
       it.buildQp(ws.qp, project);
       projected = project;
-      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false));
+      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false, error));
       stats_.qp_iterations += q.iterations;
       qp_last = q.iterations;
       return q;

@@ -50,6 +50,19 @@ TEST_P(SqpCourse, ConvergesFromTheAstarGuessAndHoldsOnDenseResimulation) {
   EXPECT_TRUE(chk.ok());
 }
 
+// Tightening the tolerances continues the path of the default ones: the objective moves by less
+// than their accuracy, not to another local optimum (the QPs' tolerance follows SQP's error).
+TEST_P(SqpCourse, ATighterToleranceKeepsTheDefaultsOptimum) {
+  const Course c = bundledCourse(GetParam());
+  const Trajectory g = astarGuess(c);
+  SqpSolver loose, strict(tight());
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, g, loose, 200);
+  const OpenLoopSolution b = solveOpenLoop(c, OcpOptions{}, g, strict, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  ASSERT_EQ(b.result.status, SolveStatus::kSuccess) << b.result.solver_status;
+  EXPECT_NEAR(a.result.objective, b.result.objective, 1e-3 * std::abs(b.result.objective));
+}
+
 INSTANTIATE_TEST_SUITE_P(Courses, SqpCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
@@ -61,10 +74,12 @@ IpoptSolver tightIpopt() {
   return IpoptSolver(s);
 }
 
-// Where SQP and IPOPT stop in the same local optimum at tight tolerances (the maze), the
-// objectives agree.
-TEST(SqpSolver, TightTolerancesReachIpoptsObjectiveOnTheMaze) {
-  const Course c = bundledCourse("maze");
+class SqpAsIpopt : public ::testing::TestWithParam<const char*> {};
+
+// Where SQP and IPOPT stop in the same local optimum at tight tolerances (flyover, narrow10,
+// the maze; not default and rotated, docs/ocp.md), the objectives agree.
+TEST_P(SqpAsIpopt, TightTolerancesReachIpoptsObjective) {
+  const Course c = bundledCourse(GetParam());
   const Trajectory g = astarGuess(c);
   SqpSolver sqp(tight());
   IpoptSolver ipopt = tightIpopt();
@@ -75,6 +90,8 @@ TEST(SqpSolver, TightTolerancesReachIpoptsObjectiveOnTheMaze) {
   EXPECT_NEAR(a.result.objective, b.result.objective, 1e-4 * std::abs(b.result.objective));
   EXPECT_LT(a.result.max_constraint_violation, 1e-7);
 }
+
+INSTANTIATE_TEST_SUITE_P(Courses, SqpAsIpopt, ::testing::Values("flyover", "narrow10", "maze"));
 
 // Where they do not (the default course: 4.8916 against IPOPT's 4.8604), SQP's point is a
 // local optimum in its own right: IPOPT warm started there (primal and dual) stays there.
@@ -220,9 +237,9 @@ TEST(RtiSolver, TheDampingShortensStepsAndKeepsAConvergedPlan) {
     const SolveResult r = rti.solveOcp(p, converged.solution, {20, true});
     EXPECT_EQ(r.solver_status, "rti_step");
     const Trajectory t = p.unpack(r.solution.z);
-    double d = 0.0;
-    for (int k = 0; k <= N; ++k) d = std::max(d, (t.x[k] - t0.x[k]).head<3>().norm());
-    return d;
+    double largest = 0.0;
+    for (int k = 0; k <= N; ++k) largest = std::max(largest, (t.x[k] - t0.x[k]).head<3>().norm());
+    return largest;
   };
   for (double damping : {0.0, 10.0, 100.0}) EXPECT_LT(step(damping), 1e-3) << damping;
   State x = c.start.state();

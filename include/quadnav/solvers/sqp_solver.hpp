@@ -25,8 +25,9 @@ struct SqpOptions {
   double constr_viol_tol = 1e-3;  ///< max |defect| and row violation at termination
   double dual_inf_tol = 1e-3;     ///< max |∇L| at termination
   double compl_inf_tol = 1e-3;    ///< max complementarity at termination
-  double qp_tol = 0.0;         ///< the QP interior point's tolerance; 0: 1e-6 for SQP, 1e-5 for RTI
-                               ///< (docs/ocp.md)
+  /// The QP interior point's tolerance; 0: for SQP min(1e-6, max(tol/10, E²)) at its error E
+  /// (a tighter tol continues the default's path), 1e-5 for RTI (docs/ocp.md).
+  double qp_tol = 0.0;
   int qp_max_iterations = 50;  ///< its iteration cap
   /// RTI: its QPs' warm slacks start at least qp_warm_step × the last step's largest |Δp|
   /// inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0: qp_warm_floor), and
