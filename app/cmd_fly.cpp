@@ -94,6 +94,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
                    {"rti_theta", rtiThetaJson(a.control.solver, solver)},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", a.control.terminal_margin},
+                   {"terminal_first_node", a.control.terminal_first_node},
                    {"guess", a.control.guess},
                    {"horizon", a.control.horizon},
                    {"estimator", !a.no_estimator},

@@ -45,6 +45,11 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                   "Terminal window starts this many steps before the target time")
       ->check(nonNegative())
       ->capture_default_str();
+  cmd->add_option("--terminal-first-node", a.terminal_first_node,
+                  "The terminal window binds from this node of each plan on (1: from the first "
+                  "after the measured state)")
+      ->check(positive())
+      ->capture_default_str();
   cmd->add_option("--tilt-max", a.tilt_max, "Bound on |roll| and |pitch| [rad]")
       ->check(positive())
       ->capture_default_str();
@@ -181,6 +186,7 @@ NmpcOptions nmpcOptions(const ControlArgs& a) {
   o.ocp.rate_weight = a.rate_weight;
   o.ocp.obstacle_sharpness = a.sharpness;
   o.ocp.terminal_margin_steps = a.terminal_margin;
+  o.ocp.terminal_first_node = a.terminal_first_node;
   o.ocp.tilt_max = a.tilt_max;
   o.cold_max_iterations = a.cold_iterations;
   o.warm_max_iterations = a.warm_iterations;
@@ -252,6 +258,7 @@ std::string controlFlags(const ControlArgs& a) {
   number("--rate-weight", a.rate_weight, d.rate_weight);
   number("--sharpness", a.sharpness, d.sharpness);
   number("--terminal-margin", a.terminal_margin, d.terminal_margin);
+  number("--terminal-first-node", a.terminal_first_node, d.terminal_first_node);
   number("--tilt-max", a.tilt_max, d.tilt_max);
   number("--resolution", a.resolution, d.resolution);
   number("--max-iter", a.cold_iterations, d.cold_iterations);

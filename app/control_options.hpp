@@ -24,6 +24,7 @@ struct ControlArgs {
   double rate_weight = OcpOptions{}.rate_weight;
   double sharpness = OcpOptions{}.obstacle_sharpness;
   int terminal_margin = OcpOptions{}.terminal_margin_steps;
+  int terminal_first_node = OcpOptions{}.terminal_first_node;
   double tilt_max = OcpOptions{}.tilt_max;
   std::string guess = "astar";
   double resolution = 0.1;

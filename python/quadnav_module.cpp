@@ -160,6 +160,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"rti_theta", rtiThetaJson(solver, *s)},
       {"deterministic", opt.delay != DelayMode::kMeasured},
       {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
+      {"terminal_first_node", opt.nmpc.ocp.terminal_first_node},
       {"guess", "astar"},
       {"horizon", "shrinking"},
       {"estimator", estimator},

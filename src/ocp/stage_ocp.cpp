@@ -102,7 +102,7 @@ void StageOcp::bounds(int k, StageVector& lo, StageVector& hi) const {
   if (k >= 1) {
     lo[kRoll] = lo[kPitch] = -opt_.tilt_max;
     hi[kRoll] = hi[kPitch] = opt_.tilt_max;
-    if (inTerminalWindow(k))
+    if (k >= opt_.terminal_first_node && inTerminalWindow(k))
       for (int a = 0; a < 3; ++a)
         lo[a] = target_[a] - window_half_, hi[a] = target_[a] + window_half_;
   }

@@ -211,6 +211,7 @@ for sub in check plan solve fly generate verify report; do expect 0 "Usage" -- "
 expect 2 "unknown subcommand 'chek'" -- "$Q" chek "$C/default.json"
 expect 2 "--max-iter: must be a number > 0, got 0" -- "$Q" solve "$C/default.json" --max-iter 0
 expect 2 "--input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --input-noise -1
+expect 2 "--terminal-first-node: must be a number > 0, got 0" -- "$Q" verify --runs 1 --terminal-first-node 0
 expect 2 "cannot write into this directory" -- "$Q" fly "$C/default.json" --out /proc/self
 expect 0 "" -- "$Q" fly "$C/default.json" --out "$tmp/again"
 [ -e "$tmp/again/report.html" ] || echo "note: no report assets, stale-report check skipped"

@@ -153,6 +153,33 @@ TEST(MultipleShootingProblem, LayoutBoundsAndPacking) {
   for (int k = 0; k <= 5; ++k) EXPECT_EQ(tr.x[k], f.z.segment<kNx>(17 * k));
 }
 
+// The terminal window binds from node terminal_first_node on (2 by default; node 1 is the
+// measured state carried one sample): here every node is in the window (T_t − 5 T_s < 0).
+TEST(MultipleShootingProblem, TheTerminalWindowBindsFromItsFirstNode) {
+  const Course c = smallCourse();
+  const double half = 0.8 * c.target.tolerance;
+  auto widths = [&](int first_node) {
+    OcpOptions o;
+    o.terminal_first_node = first_node;
+    MultipleShootingProblem p(c, o);
+    p.configure(5, 0.0, c.start.state(), c.vehicle.params);
+    const NlpDimensions d = p.dimensions();
+    std::vector<double> zl(d.variables), zu(d.variables), gl(d.constraints), gu(d.constraints);
+    p.bounds(zl.data(), zu.data(), gl.data(), gu.data());
+    std::vector<double> w;  // the px bound's width at nodes 1..5
+    for (int k = 1; k <= 5; ++k) w.push_back(zu[17 * k] - zl[17 * k]);
+    return w;
+  };
+  const std::vector<double> from2 = widths(OcpOptions{}.terminal_first_node), from1 = widths(1);
+  EXPECT_EQ(OcpOptions{}.terminal_first_node, 2);
+  EXPECT_GT(from2[0], 1e19);  // node 1: free
+  EXPECT_NEAR(from1[0], 2 * half, 1e-12);
+  for (int k = 2; k <= 5; ++k) {
+    EXPECT_NEAR(from2[k - 1], 2 * half, 1e-12) << k;
+    EXPECT_NEAR(from1[k - 1], 2 * half, 1e-12) << k;
+  }
+}
+
 // The largest bound or constraint violation, against its definition; with kept scratch storage
 // the same value, and a smaller problem after a larger one reuses that storage.
 TEST(MaxViolation, IsTheLargestViolationAndReusesItsScratch) {

@@ -137,6 +137,32 @@ class PoisonedRti : public OcpSolver {
   RtiSolver inner_;
 };
 
+// The terminal window from node 2 of each plan on (terminal_first_node): from node 1, a state a
+// few cm off the last plan made the steps near the window's opening (step 75 here) take up to
+// the warm cap and its retry. Seeds 1-8 of the default course, the longest step from step 70 on.
+TEST(ClosedLoop, TheWindowFromNode2ShortensTheStepsAtItsOpening) {
+  const Course c = bundledCourse("default");
+  const Trajectory g = astarGuess(c);
+  auto longestLateSteps = [&](int first_node) {
+    int sum = 0;
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+      ClosedLoopOptions o;
+      o.seed = seed;
+      o.nmpc.ocp.terminal_first_node = first_node;
+      RiccatiSolver s;
+      const FlightResult r = flyClosedLoop(c, perturbed(c, seed), g, o, s);
+      EXPECT_TRUE(r.verdict.success) << seed << ", from node " << first_node;
+      int longest = 0;
+      for (std::size_t j = 70; j < r.steps.size(); ++j)
+        longest = std::max(longest, r.steps[j].iterations);
+      sum += longest;
+    }
+    return sum;
+  };
+  const int from1 = longestLateSteps(1), from2 = longestLateSteps(OcpOptions{}.terminal_first_node);
+  EXPECT_LT(from2, 0.6 * from1) << from2 << " against " << from1;
+}
+
 TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
   const Course c = bundledCourse("default");
   const Trajectory g = astarGuess(c);

@@ -23,6 +23,11 @@ struct OcpOptions {
   double tilt_max = 1.0;
   /// The terminal window holds at every node with t_k ≥ T_t − terminal_margin_steps·T_s.
   int terminal_margin_steps = 5;
+  /// The window binds from this node of the plan on (≥ 1; node 0 is the measured state). Node
+  /// 1's position is the measured state carried one sample, which the inputs move by a few cm:
+  /// bound there, a state a few cm off the last plan made the step before the window opens take
+  /// its iteration cap (docs/ocp.md). Open-loop solves from t = 0 are the same either way.
+  int terminal_first_node = 2;
   /// Half-width of the terminal window as a fraction of the course tolerance ε.
   double terminal_tolerance_scale = 0.8;
 };
