@@ -138,8 +138,9 @@ class PoisonedRti : public OcpSolver {
 };
 
 // The terminal window from node 2 of each plan on (terminal_first_node): from node 1, a state a
-// few cm off the last plan made the steps near the window's opening (step 75 here) take up to
-// the warm cap and its retry. Seeds 1-8 of the default course, the longest step from step 70 on.
+// few cm off the last plan made the steps about the window's opening (T_t − 5 T_s = 7.5 s here)
+// take up to the warm cap and its retry. Seeds 1-8 of the default course, the longest step from
+// step 70 on.
 TEST(ClosedLoop, TheWindowFromNode2ShortensTheStepsAtItsOpening) {
   const Course c = bundledCourse("default");
   const Trajectory g = astarGuess(c);
