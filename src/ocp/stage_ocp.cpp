@@ -35,7 +35,9 @@ void StageOcp::configure(int N, double t0, const State& x0, const Params& theta)
   u_hover_ = hoverThrust(theta);
 }
 
-bool StageOcp::inTerminalWindow(int k) const { return t0_ + k * dt_ >= t_window_ - 1e-9 * dt_; }
+bool StageOcp::inTerminalWindow(int k) const {
+  return k >= opt_.terminal_first_node && t0_ + k * dt_ >= t_window_ - 1e-9 * dt_;
+}
 
 double StageOcp::cost(int k, const StageVector& w) const {
   double f = 0.0;
@@ -102,7 +104,7 @@ void StageOcp::bounds(int k, StageVector& lo, StageVector& hi) const {
   if (k >= 1) {
     lo[kRoll] = lo[kPitch] = -opt_.tilt_max;
     hi[kRoll] = hi[kPitch] = opt_.tilt_max;
-    if (k >= opt_.terminal_first_node && inTerminalWindow(k))
+    if (inTerminalWindow(k))
       for (int a = 0; a < 3; ++a)
         lo[a] = target_[a] - window_half_, hi[a] = target_[a] + window_half_;
   }

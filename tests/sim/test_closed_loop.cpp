@@ -204,38 +204,41 @@ int rtiWarmQpIterations(const Course& c, SqpOptions o) {
   return sum;
 }
 
+// RTI with `fewer` takes fewer warm-step QP iterations on `course` than with `more`: below
+// `factor` × their count.
+void expectFewerQpIterations(const char* course, const SqpOptions& fewer, const SqpOptions& more,
+                             double factor) {
+  const Course c = bundledCourse(course);
+  const int a = rtiWarmQpIterations(c, fewer), b = rtiWarmQpIterations(c, more);
+  EXPECT_LT(a, factor * b) << a << " against " << b;
+}
+
 // RTI's warm QPs start their slacks at least qp_warm_floor / 10 inside the orthant, and up to
 // qp_warm_floor after a long step: without the damping the flyover's plan swings by a metre
 // from step to step, and at a floor of 1e-4 its QPs were blocked at the boundary (2394 QP
 // iterations against 1462).
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
-  const Course c = bundledCourse("flyover");
   SqpOptions low, standard_floor;
   low.rti_damping = standard_floor.rti_damping = 0.0;
   low.qp_warm_floor = 1e-4;
-  const int tiny = rtiWarmQpIterations(c, low), standard = rtiWarmQpIterations(c, standard_floor);
-  EXPECT_LT(standard, 0.75 * tiny) << standard << " against " << tiny;
+  expectFewerQpIterations("flyover", standard_floor, low, 0.75);
 }
 
 // RTI's warm slacks start as far inside as the last step reached (qp_warm_step), and every
 // pair at t·z ≥ qp_warm_floor²: after the small steps of narrow10, fewer QP iterations than
 // with every slack at least qp_warm_floor inside.
 TEST(ClosedLoop, RtiQpsStartedNearTheLastStepTakeFewerIterations) {
-  const Course c = bundledCourse("narrow10");
   SqpOptions fixed;
   fixed.qp_warm_step = 0.0;
-  const int at_floor = rtiWarmQpIterations(c, fixed), near = rtiWarmQpIterations(c, {});
-  EXPECT_LT(near, 0.95 * at_floor) << near << " against " << at_floor;
+  expectFewerQpIterations("narrow10", {}, fixed, 0.95);
 }
 
 // RTI's damping (rti_damping): without it the flyover's plan swings from step to step, and its
 // QPs take more iterations.
 TEST(ClosedLoop, RtiQpsWithTheDampingTakeFewerIterations) {
-  const Course c = bundledCourse("flyover");
   SqpOptions free;
   free.rti_damping = 0.0;
-  const int swinging = rtiWarmQpIterations(c, free), damped = rtiWarmQpIterations(c, {});
-  EXPECT_LT(damped, 0.8 * swinging) << damped << " against " << swinging;
+  expectFewerQpIterations("flyover", {}, free, 0.8);
 }
 
 // RTI's QPs leave out the rows far from their bounds (rti_screen): on the maze's 27 obstacles

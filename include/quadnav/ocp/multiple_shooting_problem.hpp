@@ -51,7 +51,7 @@ class MultipleShootingProblem : public SparseNlp {
   const std::vector<ObstacleConstraint>& obstacleConstraints() const {
     return stages_.obstacleConstraints();
   }
-  /// Whether node k lies in the terminal window.
+  /// Whether the terminal window binds node k (see StageOcp).
   bool inTerminalWindow(int k) const { return stages_.inTerminalWindow(k); }
   /// Whether the soft total-thrust limit can bind (see StageOcp).
   bool thrustLimitActive() const { return stages_.thrustLimitActive(); }

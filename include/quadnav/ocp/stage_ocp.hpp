@@ -52,7 +52,8 @@ class StageOcp {
   const OcpOptions& options() const { return opt_; }
   double hover() const { return u_hover_; }
   const std::vector<ObstacleConstraint>& obstacleConstraints() const { return obstacles_; }
-  /// Whether node k lies in the terminal window.
+  /// Whether the terminal window binds node k: t_k ≥ T_t − terminal_margin_steps·T_s and
+  /// k ≥ terminal_first_node.
   bool inTerminalWindow(int k) const;
   /// Whether the soft total-thrust limit can bind (total_thrust_max < 4·thrust_max); when it
   /// cannot, its row is unbounded and the slack fixed at 0.
