@@ -62,6 +62,10 @@ QpOptions qpOptions(const SqpOptions& o, bool rti, double error = 0.0) {
 // its steps on the flyover reached 2 m, past the 1 m radius, and every such QP was solved twice
 // (5-15 of a flight's steps; none with this; docs/ocp.md).
 constexpr double kScreenStepFactor = 2.0;
+// An RTI QP whose residual reaches no new low in this many iterations goes on without
+// Mehrotra's corrector: one QP of the `--delay 1` batch cycled with period 4 to its 50-iteration
+// cap (run 20; with this it takes 14; 8 took 24; docs/ocp.md).
+constexpr int kRtiQpStallIterations = 4;
 
 // The options of an RTI step's QP: warm, from slacks as far inside as the last step reached
 // (a small step leaves the active sides near their bounds, a large one needs room: with the
@@ -73,6 +77,7 @@ QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   q.warm_floor = o.qp_warm_step > 0.0 ? std::clamp(o.qp_warm_step * last_step, 0.1 * f, f) : f;
   q.warm_product = f * f;
   q.split_step = true;
+  q.stall_iterations = kRtiQpStallIterations;
   if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }

@@ -307,8 +307,9 @@ void StageQpSolver::condenseGradient(const std::vector<QpStage>& st, int N, doub
 }
 
 // Δt = ±aᵀΔw + r_p and Δz = −(t z + corr − σμ)/t − (z/t) Δt: the affine step into
-// (at, az), the corrected one (corr = Δt_a Δz_a) into (dt, dz).
-void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu) {
+// (at, az), the corrected one (corr = Δt_a Δz_a, or 0 without the corrector) into (dt, dz).
+void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu,
+                            bool corrector) {
   for (int k = 0; k <= N; ++k) {
     Ineq& q = in_[k];
     const int n = q.size();
@@ -322,9 +323,12 @@ void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, 
     if (affine) {
       q.azl.head(n) = -zl - zl * il * dtl;
       q.azu.head(n) = -zu - zu * iu * dtu;
-    } else {
+    } else if (corrector) {
       q.dzl.head(n) = lon * il * (sigma_mu - q.atl.head(n) * q.azl.head(n)) - zl - zl * il * dtl;
       q.dzu.head(n) = uon * iu * (sigma_mu - q.atu.head(n) * q.azu.head(n)) - zu - zu * iu * dtu;
+    } else {
+      q.dzl.head(n) = lon * il * sigma_mu - zl - zl * il * dtl;
+      q.dzu.head(n) = uon * iu * sigma_mu - zu - zu * iu * dtu;
     }
   }
 }
@@ -356,10 +360,22 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
   start(st, N, dx0, o);
   double delta = 0.0;
   const int done = out.iterations;
+  // Mehrotra's corrector has no convergence guarantee; QpOptions::stall_iterations says when
+  // the rest of a solve goes on without it (σ as before, no second-order term).
+  double lowest = std::numeric_limits<double>::infinity();
+  int since_lowest = 0;
+  bool corrector = true;
   for (int iter = 0;; ++iter) {
     double mu = 0.0;
     out.residual = std::max(residuals(st, N, dx0, mu), compl_);
     out.iterations = done + iter;
+    if (out.residual < lowest) {
+      lowest = out.residual;
+      since_lowest = 0;
+    } else if (++since_lowest == o.stall_iterations && corrector) {
+      corrector = false;
+      ++out.corrector_dropped;
+    }
     // Non-finite data, or iterates running off (an infeasible QP drives them to infinity).
     if (!std::isfinite(out.residual) || !std::isfinite(mu) || out.residual > 1e20) {
       out.status = QpStatus::kFailure;
@@ -405,9 +421,9 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
     // below it buys nothing and makes z/t, hence the condensed system, ill-conditioned.
     const double sigma = mu > 0.0 ? std::min(1.0, std::pow(gap / n / mu, 3.0)) : 0.0;
     const double sigma_mu = std::max(sigma * mu, 0.1 * o.tol);
-    condenseGradient(st, N, sigma_mu, true);
+    condenseGradient(st, N, sigma_mu, corrector);
     riccatiResolve(kkt_, N, State::Zero());
-    recover(st, N, false, sigma_mu);
+    recover(st, N, false, sigma_mu, corrector);
     // With `split_step`, the primal (Δw, t) and dual (λ, z) steps of their own lengths to the
     // boundary: with one length for both, two rows of an obstacle at neighbouring stages could
     // pass their multiplier back and forth in RTI's QPs, each step cut by the other's side,

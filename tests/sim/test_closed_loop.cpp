@@ -5,11 +5,14 @@
 #include <thread>
 
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/course/generator.hpp"
 #include "quadnav/ocp/hover_lqr.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/sim/closed_loop.hpp"
+#include "quadnav/sim/plant.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/solver_factory.hpp"
 #include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
@@ -251,6 +254,29 @@ TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeNoMoreIterations) {
   every_row.rti_screen = 0.0;
   const int all = rtiWarmQpIterations(c, every_row), screened = rtiWarmQpIterations(c, {});
   EXPECT_LE(screened, 1.05 * all) << screened << " against " << all;
+}
+
+// Run 20 of `verify --runs 200 --obstacles 1-10 --perturb 0.2 --seed 1 --solver rti --delay 1`
+// (the flight of its replay command). With Mehrotra's corrector throughout, the QP of step 22
+// cycled to its 50-iteration cap and the step was solved again cold (15 ms); going on without the
+// corrector once the residual stalls (QpOptions::stall_iterations), it takes 14 iterations.
+TEST(ClosedLoop, AnRtiQpOnWhichMehrotrasCorrectorCycledIsSolved) {
+  GeneratorOptions g;
+  g.obstacles = 5;
+  const Course c = generateCourse(388798129321929036ULL, g);
+  ClosedLoopOptions o;
+  o.seed = 255705458612863283ULL;
+  setDelay(o, "1");
+  const std::unique_ptr<OcpSolver> rti = makeOcpSolver("rti", "", {}, {}, {});
+  const FlightResult r =
+      flyClosedLoop(c, flightParams(c, 0.2, false, o.seed), astarGuess(c), o, *rti);
+  EXPECT_TRUE(r.verdict.success);
+  int most = 0;
+  for (std::size_t k = 1; k < r.steps.size(); ++k) {
+    EXPECT_EQ(r.steps[k].solver_status, "rti_step") << "step " << k;
+    most = std::max(most, r.steps[k].qp_iterations);
+  }
+  EXPECT_LT(most, 20);
 }
 
 // RTI's warm-up (a preparation thrown away after each full solve) reaches nothing of a flight:

@@ -107,11 +107,12 @@ class StageQpRandom : public ::testing::TestWithParam<int> {};
 // Solves randomQp(N, seed, 2, dx0, position_rows) and checks that the answer is a KKT point
 // (a convex QP's KKT point is its solution: checking the conditions checks the answer).
 std::vector<QpStage> solveToKktPoint(int N, std::uint64_t seed, int position_rows, Kkt& e,
-                                     const QpOptions& o = {}) {
+                                     const QpOptions& o = {}, QpResult* result = nullptr) {
   const State dx0 = State::Constant(0.2);
   std::vector<QpStage> st = randomQp(N, seed, 2, dx0, position_rows);
   StageQpSolver solver;
   const QpResult r = solver.solve(st, N, dx0, o);
+  if (result) *result = r;
   EXPECT_EQ(r.status, QpStatus::kSolved) << "seed " << seed << " after " << r.iterations;
   e = kkt(st, N, dx0);
   EXPECT_LT(e.stationarity, 1e-7) << "seed " << seed;
@@ -141,6 +142,23 @@ TEST_P(StageQpRandom, SplitStepsSolveTheQpToAKktPoint) {
     solveToKktPoint(GetParam(), seed, 4, e, split);
     EXPECT_GT(e.max_multiplier, 1e-2) << "seed " << seed << ": no inequality is active";
   }
+}
+
+// A solve that goes on without Mehrotra's corrector once its residual stalls
+// (QpOptions::stall_iterations, RTI's) still ends at a KKT point; the QPs where it did drop it
+// are counted, so that the centred steps are what the test checks.
+TEST_P(StageQpRandom, WithoutTheCorrectorAfterAStallTheQpIsStillSolved) {
+  QpOptions o;
+  o.split_step = true;
+  o.stall_iterations = 1;
+  int dropped = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    Kkt e;
+    QpResult r;
+    solveToKktPoint(GetParam(), seed, 4, e, o, &r);
+    dropped += r.corrector_dropped;
+  }
+  EXPECT_GT(dropped, 0);
 }
 
 // Rows on the position alone (the box and the obstacles) go through the solver's dense m×3

@@ -55,6 +55,10 @@ struct QpOptions {
   /// answer violates is put back and the QP solved again, so that the answer is the whole QP's
   /// (its left-out rows hold, with multipliers 0). 0: none left out.
   double screen_radius = 0.0;
+  /// After this many iterations without a new lowest residual, the rest of the solve takes
+  /// centred Newton steps without Mehrotra's corrector, which can cycle (RTI's QPs: 4;
+  /// docs/ocp.md). 0: the corrector throughout (SQP's, whose path to its optimum it would change).
+  int stall_iterations = 0;
 };
 
 enum class QpStatus { kSolved, kIterationCap, kFailure };
@@ -69,6 +73,8 @@ struct QpResult {
   int screened = 0;               ///< rows left out at the last solve (QpOptions::screen_radius)
   int resolves = 0;               ///< solves redone with violated rows put back (iterations
                                   ///< counts all of them)
+  int corrector_dropped = 0;      ///< solves that went on without Mehrotra's corrector after
+                                  ///< their residual stalled (stage_qp.cpp)
 };
 
 /// Solves the QP of stages[0..N]. Workspaces are kept for the next solve of the same size.
@@ -122,7 +128,8 @@ class StageQpSolver {
   bool violatesDropped(const std::vector<QpStage>& st, int N, double tol);
   void condenseHessian(const std::vector<QpStage>& st, int N);
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
-  void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu);
+  void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu,
+               bool corrector = true);
   // The largest steps of the slacks and of the multipliers to their boundary (may exceed 1).
   std::pair<double, double> maxSteps(int N, bool affine) const;
   // The largest KKT residual, and μ; leaves H Δw + g in hg_ and the dynamics residuals in kkt_'s b.
