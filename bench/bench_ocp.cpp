@@ -1,4 +1,4 @@
-// Multiple-shooting problem and IPOPT solves (one core).
+// Multiple-shooting problem, IPOPT, Riccati and RTI solves (one core).
 // Run: build/bench/bench_ocp --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -16,6 +16,7 @@
 #include "quadnav/planning/path.hpp"
 #include "quadnav/solvers/ipopt_solver.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/random_riccati_qp.hpp"
 
 namespace {
@@ -221,6 +222,45 @@ BENCHMARK(BM_ColdSolve)
     ->Apply(stats)
     ->ArgsProduct({benchmark::CreateDenseRange(0, 4, 1), {0, 1}})
     ->Unit(benchmark::kMillisecond);
+
+// One warm RTI step (preparation and feedback, as `fly --solver rti` takes them) on a bundled
+// course at t = 0: from the converged first solve, with the measured state 1 cm off the plan's
+// start, so that the feedback has a Δx_0 and the QP a few iterations. The fixed cost of a step
+// at the course's longest horizon (range(0): default, maze).
+void BM_RtiStep(benchmark::State& state) {
+  static const char* const names[] = {"default", "maze"};
+  const Course c = course(names[state.range(0)]);
+  const PlanResult plan = planCourse(c, PlannerOptions{});
+  MultipleShootingProblem problem(c, OcpOptions{});
+  const int N = c.timing.totalSteps();
+  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  PrimalDual guess;
+  guess.z = problem.pack(courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps));
+  RiccatiSolver first;
+  const SolveResult solved = first.solveOcp(problem, guess, SolveRequest{200, false});
+  State x0 = c.start.state();
+  x0[0] += 0.01;
+  problem.configure(N, 0.0, x0, c.vehicle.params);
+  SqpOptions o;
+  o.hessian = HessianApproximation::kGaussNewton;
+  RtiSolver rti(o);
+  rti.reserve(problem);
+  double prepare = 0.0, feedback = 0.0;
+  int steps = 0, qp_iterations = 0;
+  for (auto _ : state) {
+    const SolveResult r = rti.solveOcp(problem, solved.solution, SolveRequest{1, true, true});
+    prepare += r.prepare_time_s;
+    feedback += r.solve_time_s - r.prepare_time_s;
+    qp_iterations += r.qp_iterations;
+    ++steps;
+  }
+  state.SetLabel(std::string(names[state.range(0)]) + ", N = " + std::to_string(N));
+  state.counters["prepare_ms"] = 1e3 * prepare / std::max(1, steps);
+  state.counters["feedback_ms"] = 1e3 * feedback / std::max(1, steps);
+  state.counters["qp_iterations"] = static_cast<double>(qp_iterations) / std::max(1, steps);
+  state.counters["first_converged"] = solved.converged();
+}
+BENCHMARK(BM_RtiStep)->Apply(stats)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
