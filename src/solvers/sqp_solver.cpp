@@ -66,6 +66,9 @@ constexpr double kScreenStepFactor = 2.0;
 // Mehrotra's corrector: one QP of the `--delay 1` batch cycled with period 4 to its 50-iteration
 // cap (run 20; with this it takes 14; 8 took 24; docs/ocp.md).
 constexpr int kRtiQpStallIterations = 4;
+// ... and one whose residual grows past this multiple of its lowest (the maze, seed 1, step 37:
+// 0.3 → 117 after one corrected step; 12 → 9 QP iterations; 10 was worse than 100).
+constexpr double kRtiQpStallGrowth = 100.0;
 
 // The options of an RTI step's QP: warm, from slacks as far inside as the last step reached
 // (a small step leaves the active sides near their bounds, a large one needs room: with the
@@ -78,6 +81,7 @@ QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
   q.warm_product = f * f;
   q.split_step = true;
   q.stall_iterations = kRtiQpStallIterations;
+  q.stall_growth = kRtiQpStallGrowth;
   if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }

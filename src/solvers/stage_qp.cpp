@@ -372,7 +372,9 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
     if (out.residual < lowest) {
       lowest = out.residual;
       since_lowest = 0;
-    } else if (++since_lowest == o.stall_iterations && corrector) {
+    } else if ((++since_lowest == o.stall_iterations ||
+                (o.stall_growth > 0.0 && out.residual > o.stall_growth * lowest)) &&
+               corrector) {
       corrector = false;
       ++out.corrector_dropped;
     }

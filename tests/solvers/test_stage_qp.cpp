@@ -145,20 +145,23 @@ TEST_P(StageQpRandom, SplitStepsSolveTheQpToAKktPoint) {
 }
 
 // A solve that goes on without Mehrotra's corrector once its residual stalls
-// (QpOptions::stall_iterations, RTI's) still ends at a KKT point; the QPs where it did drop it
-// are counted, so that the centred steps are what the test checks.
+// (QpOptions::stall_iterations) or grows (stall_growth), as RTI's do, still ends at a KKT point;
+// the QPs where it did drop it are counted, so that the centred steps are what the test checks.
 TEST_P(StageQpRandom, WithoutTheCorrectorAfterAStallTheQpIsStillSolved) {
-  QpOptions o;
-  o.split_step = true;
-  o.stall_iterations = 1;
-  int dropped = 0;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    Kkt e;
-    QpResult r;
-    solveToKktPoint(GetParam(), seed, 4, e, o, &r);
-    dropped += r.corrector_dropped;
+  QpOptions stall, growth;
+  stall.split_step = growth.split_step = true;
+  stall.stall_iterations = 1;
+  growth.stall_growth = 1.0;
+  for (const QpOptions& o : {stall, growth}) {
+    int dropped = 0;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      Kkt e;
+      QpResult r;
+      solveToKktPoint(GetParam(), seed, 4, e, o, &r);
+      dropped += r.corrector_dropped;
+    }
+    EXPECT_GT(dropped, 0) << (o.stall_iterations > 0 ? "stall" : "growth");
   }
-  EXPECT_GT(dropped, 0);
 }
 
 // Rows on the position alone (the box and the obstacles) go through the solver's dense m×3

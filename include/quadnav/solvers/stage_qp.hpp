@@ -59,6 +59,9 @@ struct QpOptions {
   /// centred Newton steps without Mehrotra's corrector, which can cycle (RTI's QPs: 4;
   /// docs/ocp.md). 0: the corrector throughout (SQP's, whose path to its optimum it would change).
   int stall_iterations = 0;
+  /// The same as soon as the residual exceeds this multiple of its lowest (RTI's QPs: 100; 0:
+  /// never).
+  double stall_growth = 0.0;
 };
 
 enum class QpStatus { kSolved, kIterationCap, kFailure };
