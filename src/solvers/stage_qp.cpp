@@ -360,8 +360,9 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
   start(st, N, dx0, o);
   double delta = 0.0;
   const int done = out.iterations;
-  // Mehrotra's corrector has no convergence guarantee; QpOptions::stall_iterations says when
-  // the rest of a solve goes on without it (σ as before, no second-order term).
+  // Mehrotra's corrector has no convergence guarantee; QpOptions::stall_iterations and
+  // stall_growth say when the rest of a solve goes on without it (σ as before, no second-order
+  // term).
   double lowest = std::numeric_limits<double>::infinity();
   int since_lowest = 0;
   bool corrector = true;

@@ -77,7 +77,7 @@ struct QpResult {
   int resolves = 0;               ///< solves redone with violated rows put back (iterations
                                   ///< counts all of them)
   int corrector_dropped = 0;      ///< solves that went on without Mehrotra's corrector after
-                                  ///< their residual stalled (stage_qp.cpp)
+                                  ///< their residual stalled or grew (QpOptions::stall_*)
 };
 
 /// Solves the QP of stages[0..N]. Workspaces are kept for the next solve of the same size.
