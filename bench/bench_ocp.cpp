@@ -27,6 +27,11 @@ Course course(const std::string& name) {
   return loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/" + name + ".json");
 }
 
+// The reach-and-hold guess along the course's A* path (the first guess of `solve` and `fly`).
+Trajectory astarGuess(const Course& c) {
+  return courseGuess(c, planCourse(c, PlannerOptions{}).path, OcpOptions{}.terminal_margin_steps);
+}
+
 void stats(benchmark::internal::Benchmark* b) {
   b->ComputeStatistics(
       "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
@@ -207,8 +212,7 @@ BENCHMARK(BM_SolverIteration)
 void BM_ColdSolve(benchmark::State& state) {
   static const char* const names[] = {"default", "rotated", "flyover", "narrow10", "maze"};
   const Course c = course(names[state.range(0)]);
-  const PlanResult plan = planCourse(c, PlannerOptions{});
-  const Trajectory guess = courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
+  const Trajectory guess = astarGuess(c);
   IpoptSolver ipopt;
   RiccatiSolver riccati;
   OcpSolver& solver = state.range(1) == 0 ? static_cast<OcpSolver&>(ipopt) : riccati;
@@ -230,14 +234,10 @@ BENCHMARK(BM_ColdSolve)
 void BM_RtiStep(benchmark::State& state) {
   static const char* const names[] = {"default", "maze"};
   const Course c = course(names[state.range(0)]);
-  const PlanResult plan = planCourse(c, PlannerOptions{});
+  RiccatiSolver first;
+  const SolveResult solved = solveOpenLoop(c, OcpOptions{}, astarGuess(c), first, 200).result;
   MultipleShootingProblem problem(c, OcpOptions{});
   const int N = c.timing.totalSteps();
-  problem.configure(N, 0.0, c.start.state(), c.vehicle.params);
-  PrimalDual guess;
-  guess.z = problem.pack(courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps));
-  RiccatiSolver first;
-  const SolveResult solved = first.solveOcp(problem, guess, SolveRequest{200, false});
   State x0 = c.start.state();
   x0[0] += 0.01;
   problem.configure(N, 0.0, x0, c.vehicle.params);
