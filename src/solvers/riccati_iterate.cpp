@@ -147,22 +147,23 @@ Errors Iterate::errors(double mu) const {
   return e;
 }
 
-void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
+template <bool kWithHessian>
+void Iterate::condenseImpl(double mu, std::vector<RiccatiStage>& kkt) const {
   const int N = N_;
   eachStage([&](int k) {
     const Stage& s = st_[k];
     RiccatiStage& q = kkt[k];
-    q.H = s.Hl;
+    if (kWithHessian) q.H = s.Hl;
     q.g = s.grad;
     for (int i = 0; i < kNw; ++i) {
       if (s.has_lo[i]) {
         const double d = s.w[i] - s.lo[i];
-        q.H(i, i) += s.zl[i] / d;
+        if (kWithHessian) q.H(i, i) += s.zl[i] / d;
         q.g[i] -= mu / d;
       }
       if (s.has_hi[i]) {
         const double d = s.hi[i] - s.w[i];
-        q.H(i, i) += s.zu[i] / d;
+        if (kWithHessian) q.H(i, i) += s.zu[i] / d;
         q.g[i] += mu / d;
       }
     }
@@ -183,28 +184,38 @@ void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
       if (sigma == 0.0 && rhs == 0.0) continue;
       if (i >= s.pos_rows) {  // a position row: its Jacobian is zero past w[0..2]
         const Eigen::Vector3d Ci = s.C.row(i).head<3>().transpose();
-        Hp.noalias() += sigma * Ci * Ci.transpose();
+        if (kWithHessian) Hp.noalias() += sigma * Ci * Ci.transpose();
         q.g.head<3>() += rhs * Ci;
         continue;
       }
       const auto Ci = s.C.row(i);
-      q.H.noalias() += sigma * Ci.transpose() * Ci;
+      if (kWithHessian) q.H.noalias() += sigma * Ci.transpose() * Ci;
       q.g.noalias() += rhs * Ci.transpose();
     }
-    q.H.topLeftCorner<3, 3>() += Hp;
+    if (kWithHessian) q.H.topLeftCorner<3, 3>() += Hp;
     // Variables that are not the solver's (x_0, stage N's controls, fixed ones) do not move.
     for (int i = 0; i < kNw; ++i)
       if (!s.free[i] && !(k == 0 && i < kNx)) {
-        q.H.row(i).setZero();
-        q.H.col(i).setZero();
-        q.H(i, i) = 1.0;
+        if (kWithHessian) {
+          q.H.row(i).setZero();
+          q.H.col(i).setZero();
+          q.H(i, i) = 1.0;
+        }
         q.g[i] = 0.0;
       }
-    if (k < N) {
+    if (kWithHessian && k < N) {
       q.J = s.J;
       q.b = s.F - st_[k + 1].w.head<kNx>();
     }
   });
+}
+
+void Iterate::condense(double mu, std::vector<RiccatiStage>& kkt) const {
+  condenseImpl<true>(mu, kkt);
+}
+
+void Iterate::condenseGradient(double mu, std::vector<RiccatiStage>& kkt) const {
+  condenseImpl<false>(mu, kkt);
 }
 
 void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
@@ -263,6 +274,37 @@ double Iterate::maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) 
   double a = 1.0;
   for (int k = 0; k <= N_; ++k) a = std::min(a, st_[k].part.sum[0]);
   return a;
+}
+
+double Iterate::meanComplementarity(double alpha_pr, double alpha_du,
+                                    const std::vector<RiccatiStage>& kkt) const {
+  eachStage([&](int k) {
+    const Stage& s = st_[k];
+    const StageVector& dw = kkt[k].dw;
+    double sum = 0.0;
+    int n = 0;
+    auto add = [&](double dist, double z) {
+      sum += dist * z;
+      ++n;
+    };
+    for (int i = 0; i < kNw; ++i) {
+      if (s.has_lo[i]) add(s.w[i] - s.lo[i] + alpha_pr * dw[i], s.zl[i] + alpha_du * s.dzl[i]);
+      if (s.has_hi[i]) add(s.hi[i] - s.w[i] - alpha_pr * dw[i], s.zu[i] + alpha_du * s.dzu[i]);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (s.row_lo[i]) add(s.s[i] - s.rl[i] + alpha_pr * s.ds[i], s.vl[i] + alpha_du * s.dvl[i]);
+      if (s.row_hi[i]) add(s.ru[i] - s.s[i] - alpha_pr * s.ds[i], s.vu[i] + alpha_du * s.dvu[i]);
+    }
+    s.part.sum[0] = sum;
+    s.part.count[0] = n;
+  });
+  double sum = 0.0;
+  int n = 0;
+  for (int k = 0; k <= N_; ++k) {
+    sum += st_[k].part.sum[0];
+    n += st_[k].part.count[0];
+  }
+  return n > 0 ? sum / n : 0.0;
 }
 
 double Iterate::maxDualStep(double tau) const {

@@ -80,11 +80,18 @@ class Iterate {
   Errors errors(double mu) const;
   /// Fills the KKT stages with the condensed Hessian and gradient of the barrier problem (μ).
   void condense(double mu, std::vector<RiccatiStage>& kkt) const;
+  /// The same for the gradient alone (the Hessian, and a factorisation of it, stay): the
+  /// right-hand side for another μ.
+  void condenseGradient(double mu, std::vector<RiccatiStage>& kkt) const;
   /// Recovers the slack and multiplier steps from the Riccati solution.
   void recoverStep(double mu, const std::vector<RiccatiStage>& kkt);
   /// Largest α ≤ 1 keeping primal (or dual) variables a fraction τ inside their bounds.
   double maxPrimalStep(double tau, const std::vector<RiccatiStage>& kkt) const;
   double maxDualStep(double tau) const;
+  /// Mean complementarity (bound or row distance × its multiplier) after primal and dual steps
+  /// of lengths alpha_pr and alpha_du along the current step; 0 when there is no bound.
+  double meanComplementarity(double alpha_pr, double alpha_du,
+                             const std::vector<RiccatiStage>& kkt) const;
   /// θ (ℓ1 infeasibility) and φ (barrier objective) of the trial point w + αΔw, s + αΔs (its
   /// slacks reset as evaluate() resets them, when the reset is on); false when not finite.
   bool trial(const StageOcp& ocp, double alpha, double mu, const std::vector<RiccatiStage>& kkt,
@@ -128,6 +135,8 @@ class Iterate {
   double costSlope(const std::vector<QpStage>& qp) const;
 
  private:
+  template <bool kWithHessian>
+  void condenseImpl(double mu, std::vector<RiccatiStage>& kkt) const;
   template <class F>
   void eachStage(F&& f) const {
     if (pool_) {

@@ -71,6 +71,15 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
                                         : SlackReset::kInLoop;
     return;
   }
+  if (key == "mu_strategy") {
+    if (kv.value != "loop" && kv.value != "probing" && kv.value != "monotone")
+      throw std::invalid_argument(flag + " mu_strategy=" + kv.value +
+                                  ": must be loop, probing or monotone");
+    o.mu_strategy = kv.value == "probing"    ? MuStrategy::kProbing
+                    : kv.value == "monotone" ? MuStrategy::kMonotone
+                                             : MuStrategy::kInLoop;
+    return;
+  }
   if (key == "acceptable_iter") {
     o.acceptable_iter = ot::wholeNumber(flag, kv, 0);
     return;
@@ -85,13 +94,18 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
                               "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
                               "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
-                              "bound_push, warm_bound_push, slack_reset, threads)");
+                              "bound_push, warm_bound_push, slack_reset, mu_strategy, threads)");
 }
 
 struct RiccatiSolver::Workspace {
   explicit Workspace(int threads) : pool(threads) {}
   riccati::Iterate it, backup;
   std::vector<RiccatiStage> kkt, residual;
+  struct Step {
+    StageVector dw = StageVector::Zero();
+    State lambda = State::Zero();
+  };
+  std::vector<Step> step_at_mu;  // Mehrotra's probing: the step for the monotone rule's μ
   std::vector<FilterEntry> filter;
   StagePool pool;
 };
@@ -111,6 +125,7 @@ void RiccatiSolver::reserve(const MultipleShootingProblem& problem) {
   if (static_cast<int>(ws.kkt.size()) < N + 1) {
     ws.kkt.resize(N + 1);
     ws.residual.resize(N + 1);
+    ws.step_at_mu.resize(N + 1);
   }
 }
 
@@ -135,6 +150,8 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool reset = o.slack_reset == SlackReset::kOn ||
                      (o.slack_reset == SlackReset::kInLoop && request.steps_follow);
   it.setSlackReset(reset);
+  const bool probing = !warm && (o.mu_strategy == MuStrategy::kProbing ||
+                                 (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow));
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
 
   SolveResult out;
@@ -210,6 +227,39 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
         if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");
       }
       delta_last = delta;
+    }
+    // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
+    // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
+    // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is
+    // interpolated from the two. Not where the Hessian needed regularising: there the steps are
+    // poor: probing there too took the flyover's solve to 66 iterations against 43.
+    if (probing && delta == 0.0 && mu > mu_min) {
+      for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
+      it.condenseGradient(0.0, ws.kkt);
+      riccatiResolve(ws.kkt, N, dx0);
+      it.recoverStep(0.0, ws.kkt);
+      const double mu_avg = it.meanComplementarity(0.0, 0.0, ws.kkt);
+      const double mu_aff =
+          it.meanComplementarity(it.maxPrimalStep(1.0, ws.kkt), it.maxDualStep(1.0), ws.kkt);
+      const double probed =
+          mu_avg > 0.0 ? std::max(mu_min, mu_avg * std::pow(mu_aff / mu_avg, 3)) : mu;
+      const double f = probed / mu;  // of the way from the affine step to the monotone μ's
+      for (int k = 0; k <= N; ++k) {
+        RiccatiStage& q = ws.kkt[k];
+        if (f < 1.0) {
+          q.dw += f * (ws.step_at_mu[k].dw - q.dw);
+          q.lambda += f * (ws.step_at_mu[k].lambda - q.lambda);
+        } else {
+          q.dw = ws.step_at_mu[k].dw;
+          q.lambda = ws.step_at_mu[k].lambda;
+        }
+      }
+      if (f < 1.0) {
+        mu = probed;
+        ws.filter.clear();
+        ++stats_.probing_steps;
+      }
+      if (mu < kRefineBelowMu) it.condenseGradient(mu, ws.kkt);  // the refinement's residual
     }
     // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
     // one step of iterative refinement there, as IPOPT refines its steps. (At the default

@@ -63,6 +63,38 @@ TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulationWithTheSlackReset) {
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
+// By default (mu_strategy=loop) Mehrotra's probing sets μ in cold solves that control steps
+// follow, bit for bit as `probing`, and a solve alone keeps the monotone rule, bit for bit as
+// `monotone`; in the closed loop's setting it takes the maze from 101 iterations to 40.
+TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
+  const Course c = bundledCourse("maze");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  RiccatiOptions probing, monotone;
+  setRiccatiOption(probing, "mu_strategy=probing");
+  setRiccatiOption(monotone, "mu_strategy=monotone");
+  RiccatiSolver loop, with(probing), without(monotone);
+  const SolveResult alone = loop.solveOcp(p, cold, SolveRequest{200, false, false});
+  const SolveResult in_loop = loop.solveOcp(p, cold, SolveRequest{200, false, true});
+  const SolveResult a = with.solveOcp(p, cold, SolveRequest{200, false, true});
+  const int probed = with.statistics().probing_steps;
+  const SolveResult b = without.solveOcp(p, cold, SolveRequest{200, false, true});
+  const SolveResult d = without.solveOcp(p, cold, SolveRequest{200, false, false});
+  ASSERT_TRUE(a.converged()) << a.solver_status;
+  ASSERT_TRUE(b.converged()) << b.solver_status;
+  EXPECT_EQ(in_loop.solution.z, a.solution.z);
+  EXPECT_EQ(alone.solution.z, d.solution.z);
+  EXPECT_GT(probed, 0);
+  EXPECT_LT(a.iterations, b.iterations * 3 / 4) << a.iterations << " against " << b.iterations;
+  EXPECT_NEAR(a.objective, b.objective, 0.02 * b.objective);
+  // A warm start keeps the monotone rule: the same steps with either strategy.
+  const SolveResult wa = with.solveOcp(p, a.solution, SolveRequest{20, true, true});
+  const SolveResult wb = without.solveOcp(p, a.solution, SolveRequest{20, true, true});
+  EXPECT_EQ(wa.solution.z, wb.solution.z);
+  EXPECT_EQ(with.statistics().probing_steps, 0);
+}
+
 // By default (slack_reset=loop) the reset is on in solves that control steps follow and off in
 // a solve alone, bit for bit as `on` and `off`; on the maze it saves iterations (148 → 101).
 TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
@@ -70,10 +102,11 @@ TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
   MultipleShootingProblem p(c, OcpOptions{});
   p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
   const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
-  RiccatiOptions on, off;
+  RiccatiOptions loop_reset, on, off;  // μ by the monotone rule in all of them
+  for (RiccatiOptions* o : {&loop_reset, &on, &off}) setRiccatiOption(*o, "mu_strategy=monotone");
   setRiccatiOption(on, "slack_reset=on");
   setRiccatiOption(off, "slack_reset=off");
-  RiccatiSolver loop, with(on), without(off);
+  RiccatiSolver loop(loop_reset), with(on), without(off);
   const SolveResult alone = loop.solveOcp(p, cold, SolveRequest{200, false, false});
   const SolveResult in_loop = loop.solveOcp(p, cold, SolveRequest{200, false, true});
   const SolveResult a = with.solveOcp(p, cold, SolveRequest{200, false, false});
@@ -256,6 +289,15 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_EQ(o.slack_reset, SlackReset::kOff);
   setRiccatiOption(o, "slack_reset=loop");
   EXPECT_EQ(o.slack_reset, SlackReset::kInLoop);
+  setRiccatiOption(o, "mu_strategy=probing");
+  EXPECT_EQ(o.mu_strategy, MuStrategy::kProbing);
+  setRiccatiOption(o, "mu_strategy=monotone");
+  EXPECT_EQ(o.mu_strategy, MuStrategy::kMonotone);
+  setRiccatiOption(o, "mu_strategy=loop");
+  EXPECT_EQ(o.mu_strategy, MuStrategy::kInLoop);
+  EXPECT_NE(message("mu_strategy=adaptive")
+                .find("mu_strategy=adaptive: must be loop, probing or monotone"),
+            std::string::npos);
   EXPECT_NE(message("slack_reset=yes").find("slack_reset=yes: must be loop, on or off"),
             std::string::npos);
 }

@@ -25,6 +25,15 @@ enum class SlackReset {
   kInLoop,  ///< in solves that control steps follow (SolveRequest::steps_follow), not alone
 };
 
+/// How a cold solve lowers the barrier parameter μ (docs/ocp.md). Warm solves keep the monotone
+/// rule: they start near their answer, at a small μ.
+enum class MuStrategy {
+  kMonotone,  ///< IPOPT's monotone rule alone: μ falls once the barrier problem is solved to 10 μ
+  kProbing,   ///< and Mehrotra's probing: where no inertia correction was needed, μ falls to
+              ///< σ μ_avg with σ = (μ_aff / μ_avg)³ from the affine step (never rises)
+  kInLoop,    ///< probing in cold solves that control steps follow (steps_follow), not alone
+};
+
 /// Options of the Riccati interior point; the names and defaults follow IPOPT's where they mean
 /// the same (docs/ocp.md lists them).
 struct RiccatiOptions {
@@ -39,6 +48,7 @@ struct RiccatiOptions {
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
   SlackReset slack_reset = SlackReset::kInLoop;  ///< `slack_reset=loop|on|off`
+  MuStrategy mu_strategy = MuStrategy::kInLoop;  ///< `mu_strategy=loop|probing|monotone`
   /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
   /// Riccati sweeps relay from thread to thread. Results do not depend on it, bit for bit.
   int threads = 1;
@@ -56,6 +66,7 @@ struct RiccatiStatistics {
   int soft_restorations = 0;  ///< steps taken because they reduced the KKT error (no line search)
   double initial_mu = 0.0;    ///< barrier parameter the solve started at
   double final_mu = 0.0;
+  int probing_steps = 0;  ///< iterations whose μ Mehrotra's probing lowered
 };
 
 class RiccatiSolver : public OcpSolver {
