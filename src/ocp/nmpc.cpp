@@ -70,8 +70,10 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
   // A warm start at a small barrier parameter can stall far from the new optimum (after a
   // large change of θ̂, say): solve once more from the same primal point, cold — unless the
   // warm start continued an unfinished solve and only reached its cap again.
-  const bool stalled = previous_converged_ || step.result.status == SolveStatus::kFailure ||
-                       step.result.status == SolveStatus::kInfeasible;
+  // (Not when the solver already solved it cold from that point: a retry would repeat it.)
+  const bool stalled = !step.result.restarted_cold &&
+                       (previous_converged_ || step.result.status == SolveStatus::kFailure ||
+                        step.result.status == SolveStatus::kInfeasible);
   // A continuing solve that failed is retried within what is left of its budget, so that no
   // step takes more than the budget of a warm solve and its retry.
   const int retry_budget =

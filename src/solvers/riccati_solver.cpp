@@ -63,6 +63,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   if (key == "warm_mu_init") return number(o.warm_mu_init);
   if (key == "bound_push") return number(o.bound_push);
   if (key == "warm_bound_push") return number(o.warm_bound_push);
+  if (key == "warm_max_infeasibility") return number(o.warm_max_infeasibility);
   if (key == "slack_reset") {
     if (kv.value != "loop" && kv.value != "on" && kv.value != "off")
       throw std::invalid_argument(flag + " slack_reset=" + kv.value + ": must be loop, on or off");
@@ -91,10 +92,12 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
                                   " threads");
     return;
   }
-  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
-                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
-                              "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
-                              "bound_push, warm_bound_push, slack_reset, mu_strategy, threads)");
+  throw std::invalid_argument(
+      flag + " " + text + ": unknown option '" + key +
+      "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
+      "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
+      "bound_push, warm_bound_push, warm_max_infeasibility, slack_reset, mu_strategy, "
+      "threads)");
 }
 
 struct RiccatiSolver::Workspace {
@@ -141,7 +144,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   reserve(problem);
   stats_ = {};
 
-  const bool warm = request.warm_start && start.hasDuals();
+  bool warm = request.warm_start && start.hasDuals();
   // A warm start resumes at the barrier parameter where the solve of its point stopped: far
   // above warm_mu_init when that solve was cut off at its cap.
   double mu = warm ? std::max(o.warm_mu_init, start.barrier) : o.mu_init;
@@ -150,13 +153,15 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool reset = o.slack_reset == SlackReset::kOn ||
                      (o.slack_reset == SlackReset::kInLoop && request.steps_follow);
   it.setSlackReset(reset);
-  const bool probing = !warm && (o.mu_strategy == MuStrategy::kProbing ||
-                                 (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow));
+  bool probing = !warm && (o.mu_strategy == MuStrategy::kProbing ||
+                           (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow));
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
 
   SolveResult out;
+  bool restarted_cold = false;  // below: a warm start too far from feasible
   auto finish = [&](SolveStatus status, const char* word) {
     out = it.result(problem, status, word, out.iterations);
+    out.restarted_cold = restarted_cold;
     out.solution.barrier = mu;  // where a warm start from this point resumes
     stats_.final_mu = mu;
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -166,6 +171,23 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     return out;
   };
   if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+  // A warm start far from feasible (after a large change of θ̂, say) is poorly centred for the
+  // new problem: at its small μ the solve crawls, and its cold retry starts over. Solve it cold
+  // from its primal point at once.
+  if (warm && it.errors(mu).primal > o.warm_max_infeasibility) {
+    if (log::enabled(log::Level::kDebug))
+      log::debug("riccati: warm start's primal infeasibility " +
+                 std::to_string(it.errors(mu).primal) +
+                 " above warm_max_infeasibility: cold from its primal point");
+    warm = false;
+    restarted_cold = true;
+    mu = o.mu_init;
+    stats_.initial_mu = mu;
+    probing = o.mu_strategy == MuStrategy::kProbing ||
+              (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
+    it.initialise(ocp, PrimalDual{start.z, {}, {}, {}}, false, o.bound_push, mu);
+    if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+  }
 
   ws.filter.clear();
   double theta, phi;

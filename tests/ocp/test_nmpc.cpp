@@ -16,6 +16,7 @@ class ScriptedSolver : public OcpSolver {
   struct Reply {
     SolveStatus status;
     int iterations;
+    bool restarted_cold = false;
   };
   explicit ScriptedSolver(std::vector<Reply> replies, bool prepares = false)
       : replies_(std::move(replies)), prepares_(prepares) {}
@@ -39,6 +40,7 @@ class ScriptedSolver : public OcpSolver {
     out.solution.lower_multipliers = Eigen::VectorXd::Zero(d.variables);
     out.solution.upper_multipliers = Eigen::VectorXd::Zero(d.variables);
     out.max_constraint_violation = 1e-3;
+    out.restarted_cold = r.restarted_cold;
     return out;
   }
 
@@ -76,6 +78,31 @@ TEST(Nmpc, AFailedContinuationIsRetriedWithinWhatIsLeftOfItsBudget) {
   EXPECT_EQ(solver.requests[4].max_iterations, 20);
   EXPECT_EQ(solver.requests[5].max_iterations, 20);
   EXPECT_FALSE(solver.requests[5].warm_start);
+}
+
+// A warm solve that the solver already restarted cold from its primal point (a warm start far
+// from feasible) and that reached its cap is not retried cold: the retry would repeat it.
+TEST(Nmpc, AWarmSolveRestartedColdIsNotRetried) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  ScriptedSolver solver({{SolveStatus::kSuccess, 30},
+                         {SolveStatus::kIterationCap, 20, true},
+                         {SolveStatus::kSuccess, 5},
+                         {SolveStatus::kIterationCap, 20},
+                         {SolveStatus::kSuccess, 12}});
+  Nmpc mpc(c, NmpcOptions{}, solver);
+  const State x = c.start.state();
+  const Params& th = c.vehicle.params;
+  mpc.solve(0, x, th, &guess);
+  const NmpcStep restarted = mpc.solve(1, x, th);
+  EXPECT_FALSE(restarted.retried);
+  EXPECT_EQ(restarted.result.iterations, 20);
+  ASSERT_EQ(solver.requests.size(), 2u);
+  mpc.solve(2, x, th);                          // continues the capped solve, converges
+  const NmpcStep capped = mpc.solve(3, x, th);  // warm, capped: retried cold as before
+  EXPECT_TRUE(capped.retried);
+  ASSERT_EQ(solver.requests.size(), 5u);
+  EXPECT_FALSE(solver.requests[4].warm_start);
 }
 
 // A presolve is a cold solve of step 0's problem with its own cap; step 0 then starts warm from

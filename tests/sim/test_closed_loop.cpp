@@ -220,12 +220,13 @@ void expectFewerQpIterations(const char* course, const SqpOptions& fewer, const 
 // qp_warm_floor after a long step: without the damping the flyover's plan swings by a metre
 // from step to step, and at a floor of 1e-4 its QPs were blocked at the boundary (2388 QP
 // iterations against 1466). Dropping Mehrotra's corrector when a QP stalls rescues part of
-// those: 1891 against 1384 in the native build, 1647 against 1381 in the portable one.
+// those: 1891 against 1384 in the native build, 1647 against 1381 in the portable one; since
+// the first solve's μ is probed (another first plan), 1699 against 1441 and 1584 against 1446.
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   SqpOptions low, standard_floor;
   low.rti_damping = standard_floor.rti_damping = 0.0;
   low.qp_warm_floor = 1e-4;
-  expectFewerQpIterations("flyover", standard_floor, low, 0.9);
+  expectFewerQpIterations("flyover", standard_floor, low, 0.95);
 }
 
 // RTI's warm slacks start as far inside as the last step reached (qp_warm_step), and every

@@ -63,6 +63,43 @@ TEST_P(RiccatiCourse, ConvergesAndHoldsOnDenseResimulationWithTheSlackReset) {
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
+// A warm start far from feasible — here the next step's problem with a 30 % lighter vehicle,
+// every shifted input now far from hover — is solved cold from its primal point at once, bit for
+// bit as that cold solve; with warm_max_infeasibility=1e20 it is solved warm.
+TEST(RiccatiSolver, AWarmStartFarFromFeasibleIsSolvedColdFromItsPrimalPoint) {
+  const Course c = bundledCourse("default");
+  const int N = c.timing.totalSteps();
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  RiccatiSolver solver;
+  const SolveResult first = solver.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}},
+                                            SolveRequest{200, false, true});
+  ASSERT_TRUE(first.converged()) << first.solver_status;
+  EXPECT_FALSE(first.restarted_cold);
+  MultipleShootingProblem next(c, OcpOptions{});
+  Params lighter = c.vehicle.params;
+  lighter[kMass] *= 0.7;
+  next.configure(N - 1, c.timing.sample_time, p.unpack(first.solution.z).x[1], lighter);
+  const PrimalDual warm = next.shift(first.solution, N);
+  const SolveRequest request{20, true, true};
+  const SolveResult a = solver.solveOcp(next, warm, request);
+  EXPECT_TRUE(a.restarted_cold);
+  EXPECT_EQ(solver.statistics().initial_mu, RiccatiOptions{}.mu_init);
+  const SolveResult cold =
+      solver.solveOcp(next, PrimalDual{warm.z, {}, {}, {}}, SolveRequest{20, false, true});
+  EXPECT_FALSE(cold.restarted_cold);
+  EXPECT_EQ(a.solution.z, cold.solution.z);
+  EXPECT_EQ(a.iterations, cold.iterations);
+  RiccatiOptions never;
+  setRiccatiOption(never, "warm_max_infeasibility=1e20");
+  RiccatiSolver warm_always(never);
+  const SolveResult b = warm_always.solveOcp(next, warm, request);
+  EXPECT_FALSE(b.restarted_cold);
+  EXPECT_EQ(warm_always.statistics().initial_mu,
+            std::max(RiccatiOptions{}.warm_mu_init, warm.barrier));
+  EXPECT_NE(a.solution.z, b.solution.z);
+}
+
 // By default (mu_strategy=loop) Mehrotra's probing sets μ in cold solves that control steps
 // follow, bit for bit as `probing`, and a solve alone keeps the monotone rule, bit for bit as
 // `monotone`; in the closed loop's setting it takes the maze from 101 iterations to 40.
@@ -289,6 +326,8 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_EQ(o.slack_reset, SlackReset::kOff);
   setRiccatiOption(o, "slack_reset=loop");
   EXPECT_EQ(o.slack_reset, SlackReset::kInLoop);
+  setRiccatiOption(o, "warm_max_infeasibility=0.5");
+  EXPECT_EQ(o.warm_max_infeasibility, 0.5);
   setRiccatiOption(o, "mu_strategy=probing");
   EXPECT_EQ(o.mu_strategy, MuStrategy::kProbing);
   setRiccatiOption(o, "mu_strategy=monotone");

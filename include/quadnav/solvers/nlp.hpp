@@ -73,6 +73,9 @@ struct SolveResult {
   double objective = 0.0;
   double max_constraint_violation = 0.0;  ///< on the returned point, unscaled
   PrimalDual solution;                    ///< last iterate (even when not converged)
+  /// A warm start too far from feasible, solved cold from its primal point instead (the
+  /// Riccati solver's warm_max_infeasibility): a cold retry would repeat it.
+  bool restarted_cold = false;
   bool converged() const {
     return status == SolveStatus::kSuccess || status == SolveStatus::kAcceptable;
   }

@@ -47,6 +47,9 @@ struct RiccatiOptions {
   double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  /// A warm start whose primal infeasibility (max |defect|, |c − s|) is above this is solved
+  /// cold from its primal point (SolveResult::restarted_cold); 1e20: never.
+  double warm_max_infeasibility = 0.3;
   SlackReset slack_reset = SlackReset::kInLoop;  ///< `slack_reset=loop|on|off`
   MuStrategy mu_strategy = MuStrategy::kInLoop;  ///< `mu_strategy=loop|probing|monotone`
   /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
