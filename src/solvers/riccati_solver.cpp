@@ -40,6 +40,20 @@ struct FilterEntry {
   double theta, phi;
 };
 
+// IPOPT's monotone barrier update.
+double monotoneDecrease(double mu, double mu_min) {
+  return std::max(mu_min, std::min(kKappaMu * mu, std::pow(mu, kThetaMu)));
+}
+
+// The last barrier parameter above mu_min on the monotone rule's path from mu_init (1.5e-4 at
+// the defaults: 0.1, 0.02, 2.8e-3, 1.5e-4, then 1e-4): where a converged monotone solve
+// typically stops.
+double lastMonotoneAboveFloor(double mu_init, double mu_min) {
+  double mu = mu_init;
+  while (mu > mu_min && monotoneDecrease(mu, mu_min) > mu_min) mu = monotoneDecrease(mu, mu_min);
+  return mu;
+}
+
 bool acceptableToFilter(const std::vector<FilterEntry>& f, double theta, double phi) {
   for (const auto& e : f)
     if (theta >= e.theta && phi >= e.phi) return false;
@@ -162,7 +176,10 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   auto finish = [&](SolveStatus status, const char* word) {
     out = it.result(problem, status, word, out.iterations);
     out.restarted_cold = restarted_cold;
-    out.solution.barrier = mu;  // where a warm start from this point resumes
+    // Where a warm start from this point resumes. A probed solve can end at mu_min, and the warm
+    // steps after it then started below where they start after a monotone solve, and took
+    // more iterations (step 1 of 120 random flights: +1 to +3 in most).
+    out.solution.barrier = probing ? std::max(mu, lastMonotoneAboveFloor(o.mu_init, mu_min)) : mu;
     stats_.final_mu = mu;
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     if (log::enabled(log::Level::kDebug))
@@ -227,7 +244,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     // Monotone barrier update (Fiacco–McCormick), possibly several times at once.
     bool mu_changed = false;
     while (e.scaledMu <= kKappaEps * mu && mu > mu_min) {
-      mu = std::max(mu_min, std::min(kKappaMu * mu, std::pow(mu, kThetaMu)));
+      mu = monotoneDecrease(mu, mu_min);
       e = it.errors(mu);
       mu_changed = true;
     }

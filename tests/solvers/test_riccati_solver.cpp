@@ -116,6 +116,7 @@ TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
   const SolveResult in_loop = loop.solveOcp(p, cold, SolveRequest{200, false, true});
   const SolveResult a = with.solveOcp(p, cold, SolveRequest{200, false, true});
   const int probed = with.statistics().probing_steps;
+  const double final_mu = with.statistics().final_mu;
   const SolveResult b = without.solveOcp(p, cold, SolveRequest{200, false, true});
   const SolveResult d = without.solveOcp(p, cold, SolveRequest{200, false, false});
   ASSERT_TRUE(a.converged()) << a.solver_status;
@@ -125,6 +126,9 @@ TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
   EXPECT_GT(probed, 0);
   EXPECT_LT(a.iterations, b.iterations * 3 / 4) << a.iterations << " against " << b.iterations;
   EXPECT_NEAR(a.objective, b.objective, 0.02 * b.objective);
+  // A warm start from it resumes where one from a monotone solve would: at 1.5e-4 (the monotone
+  // path's last μ above its floor), not below.
+  EXPECT_NEAR(a.solution.barrier, std::max(final_mu, 1.504e-4), 1e-7);
   // A warm start keeps the monotone rule: the same steps with either strategy.
   const SolveResult wa = with.solveOcp(p, a.solution, SolveRequest{20, true, true});
   const SolveResult wb = without.solveOcp(p, a.solution, SolveRequest{20, true, true});
