@@ -167,8 +167,9 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool reset = o.slack_reset == SlackReset::kOn ||
                      (o.slack_reset == SlackReset::kInLoop && request.steps_follow);
   it.setSlackReset(reset);
-  bool probing = !warm && (o.mu_strategy == MuStrategy::kProbing ||
-                           (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow));
+  const bool probe_cold = o.mu_strategy == MuStrategy::kProbing ||
+                          (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
+  bool probing = !warm && probe_cold;
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
 
   SolveResult out;
@@ -191,17 +192,15 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   // A warm start far from feasible (after a large change of θ̂, say) is poorly centred for the
   // new problem: at its small μ the solve crawls, and its cold retry starts over. Solve it cold
   // from its primal point at once.
-  if (warm && it.errors(mu).primal > o.warm_max_infeasibility) {
+  if (const double inf_pr = warm ? it.errors(mu).primal : 0.0; inf_pr > o.warm_max_infeasibility) {
     if (log::enabled(log::Level::kDebug))
-      log::debug("riccati: warm start's primal infeasibility " +
-                 std::to_string(it.errors(mu).primal) +
+      log::debug("riccati: warm start's primal infeasibility " + std::to_string(inf_pr) +
                  " above warm_max_infeasibility: cold from its primal point");
     warm = false;
     restarted_cold = true;
     mu = o.mu_init;
     stats_.initial_mu = mu;
-    probing = o.mu_strategy == MuStrategy::kProbing ||
-              (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
+    probing = probe_cold;
     it.initialise(ocp, PrimalDual{start.z, {}, {}, {}}, false, o.bound_push, mu);
     if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
   }
