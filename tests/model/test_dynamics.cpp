@@ -185,16 +185,24 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
     const State F = discreteStepDerivatives(x, u, th, 0.1, lambda, J, H);
     const State Fref = discreteStepJacobian(x, u, th, 0.1, Jref);
     discreteStepLagrangianHessian(x, u, th, 0.1, lambda, Href);
-    EXPECT_EQ(F, Fref);  // the same arithmetic as rk4Step
-    // The plain double step is the same function; built with -march=native (QUADNAV_NATIVE),
-    // Eigen sums its products in wider packets, so it may differ in the last bits.
-    const State Fd = discreteStep<double, double>(x, u, th, 0.1);
-    EXPECT_LT((F - Fd).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + Fd.cwiseAbs().maxCoeff()));
+    // The value is the plain double step's, bit for bit (the line search's trial points use
+    // that one); the AD value may differ in the last bits.
+    EXPECT_EQ(F, (discreteStep<double, double>(x, u, th, 0.1)));
+    EXPECT_LT((F - Fref).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + Fref.cwiseAbs().maxCoeff()));
     EXPECT_LT((J - Jref).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + Jref.cwiseAbs().maxCoeff()));
     EXPECT_LT((H - Href).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + Href.cwiseAbs().maxCoeff()))
         << "trial " << trial << "\n"
         << H - Href;
     EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + H.cwiseAbs().maxCoeff()));
+    // And J against finite differences of the step itself (the hand-written model Jacobian).
+    Eigen::VectorXd xu(kNx + kNu);
+    xu << x, u;
+    const Eigen::MatrixXd Jfd = numdiff::jacobian(
+        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+          return discreteStep<double, double>(z.head<kNx>(), z.tail<kNu>(), th, 0.1);
+        },
+        xu);
+    EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + Jfd.cwiseAbs().maxCoeff()));
   }
 }
 

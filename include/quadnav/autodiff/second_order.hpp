@@ -110,32 +110,20 @@ struct SecondOrder {
   }
 };
 
-/// sin, cos and tan of a from their values at a.v (s = sin a.v, c = cos a.v, t = tan a.v), for
-/// callers that compute those once for several evaluations; sin(), cos() and tan() are these.
 template <int N>
-SecondOrder<N> sinOf(const SecondOrder<N>& a, double s, double c) {
+SecondOrder<N> sin(const SecondOrder<N>& a) {
+  const double s = std::sin(a.v), c = std::cos(a.v);
   return SecondOrder<N>::apply(a, s, c, -s);
 }
 template <int N>
-SecondOrder<N> cosOf(const SecondOrder<N>& a, double s, double c) {
+SecondOrder<N> cos(const SecondOrder<N>& a) {
+  const double s = std::sin(a.v), c = std::cos(a.v);
   return SecondOrder<N>::apply(a, c, -s, -c);
 }
 template <int N>
-SecondOrder<N> tanOf(const SecondOrder<N>& a, double t) {
-  const double d = 1.0 + t * t;
-  return SecondOrder<N>::apply(a, t, d, 2.0 * t * d);
-}
-template <int N>
-SecondOrder<N> sin(const SecondOrder<N>& a) {
-  return sinOf(a, std::sin(a.v), std::cos(a.v));
-}
-template <int N>
-SecondOrder<N> cos(const SecondOrder<N>& a) {
-  return cosOf(a, std::sin(a.v), std::cos(a.v));
-}
-template <int N>
 SecondOrder<N> tan(const SecondOrder<N>& a) {
-  return tanOf(a, std::tan(a.v));
+  const double t = std::tan(a.v), d = 1.0 + t * t;
+  return SecondOrder<N>::apply(a, t, d, 2.0 * t * d);
 }
 template <int N>
 SecondOrder<N> exp(const SecondOrder<N>& a) {

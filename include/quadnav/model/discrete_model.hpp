@@ -40,17 +40,16 @@ double discreteStepLagrangianHessian(const State& x, const Input& u, const Param
                                      const State& lambda, NonlinearHessian& H);
 
 /// x⁺ = F, its Jacobian J = ∂F/∂[x; u] and H = ∇²(λᵀF) on the nonlinear variables, in one
-/// pass: forward AD through RK4 for J and the stage points y_j, then
+/// pass through RK4: the stage points y_j with their Jacobians Y_j = ∂y_j/∂(x, u), propagated
+/// by the model's Jacobian ∂f/∂(x, u), then
 ///   H = Σ_j W_jᵀ ∇²(ν_jᵀ f)(y_j, u) W_j,
 /// with ν_j the adjoint of RK4's stage j and W_j = ∂(y_j, u)/∂(x, u) on the nonlinear
 /// variables (the attitude and the rates do not depend on position or velocity, so W_j is
-/// 10×10), and each ∇²(ν_jᵀ f) taken block by block of the model (eulerRates,
-/// thrustAcceleration, angularAcceleration) by second-order AD over 2–3 variables (the first two
-/// blocks are linear in the body rates and in the total thrust: their curvature is taken over
-/// the angles only, the rates' and the thrust's cross terms are the angle gradients). The sines,
-/// cosines and tangent of each stage point's angles are computed once for the three passes
-/// through it. Equal to discreteStepLagrangianHessian to rounding, about 5× faster
-/// (docs/benchmarks.md).
+/// 10×10). ∂f/∂(x, u) and ∇²(νᵀ f) are written out by hand, block by block of the model
+/// (eulerRates, thrustAcceleration, angularAcceleration), from one evaluation of each stage
+/// point's sines, cosines and tangent. F is discreteStep's, bit for bit; J and H equal the AD of
+/// the whole step (discreteStepJacobian, discreteStepLagrangianHessian) to rounding, about 10×
+/// faster than the latter (docs/benchmarks.md).
 State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
                               const State& lambda, StateJacobian& J, NonlinearHessian& H);
 

@@ -7,13 +7,12 @@
 namespace quadnav {
 
 // The model in three blocks, each a function of the few variables it depends on; dynamics()
-// assembles them. The blocks exist so that second derivatives can be taken block by block
-// (discreteStepDerivatives), not to be called on their own.
+// assembles them. discreteStepDerivatives differentiates them block by block, by hand (a change
+// here must be made there too: its test against the AD of dynamics() fails otherwise).
 
 /// The trigonometric values of the ZYX angles that the blocks below use, computed once per
-/// evaluation of dynamics() (the blocks take them as arguments; thrustAcceleration also has a
-/// form on the angles, for its second derivatives over them). Default-constructed, the members
-/// are filled by the caller (derivative code that lifts one set of values to several AD types).
+/// evaluation of dynamics() (the blocks take them as arguments, so that derivative code computes
+/// them once per point too).
 template <typename T>
 struct AttitudeTrig {
   T sphi, cphi, sthe, cthe, tthe, spsi, cpsi;
@@ -55,15 +54,6 @@ Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& sphi, const T& cphi, const T&
   a[2] = -F_m * (cphi * cthe);
   return a;
 }
-template <typename T, typename P>
-Eigen::Matrix<T, 3, 1> thrustAcceleration(const T& phi, const T& the, const T& psi, const T& F,
-                                          const ParamsT<P>& th) {
-  using std::cos;
-  using std::sin;
-  return thrustAcceleration<T, P>(sin(phi), cos(phi), sin(the), cos(the), sin(psi), cos(psi), F,
-                                  th);
-}
-
 /// Total thrust F = η Σ ε_i u_i [N] of the commands u.
 template <typename U, typename P>
 U totalThrust(const InputT<U>& u, const ParamsT<P>& th) {
