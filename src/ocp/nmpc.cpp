@@ -71,7 +71,12 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
   // large change of θ̂, say): solve once more from the same primal point, cold — unless the
   // warm start continued an unfinished solve and only reached its cap again.
   // (Not when the solver already solved it cold from that point: a retry would repeat it.)
-  const bool stalled = !step.result.restarted_cold &&
+  // Nor when it stopped at its cap within retry_min_violation: it is on its way, and a cold
+  // retry from the same primal point retraces its path (flyover seed 5, step 24: 20 + 20
+  // iterations to the same objective); the next step continues it.
+  const bool on_its_way = step.result.status == SolveStatus::kIterationCap &&
+                          step.result.max_constraint_violation <= opt_.retry_min_violation;
+  const bool stalled = !step.result.restarted_cold && !on_its_way &&
                        (previous_converged_ || step.result.status == SolveStatus::kFailure ||
                         step.result.status == SolveStatus::kInfeasible);
   // A continuing solve that failed is retried within what is left of its budget, so that no

@@ -17,6 +17,7 @@ class ScriptedSolver : public OcpSolver {
     SolveStatus status;
     int iterations;
     bool restarted_cold = false;
+    double violation = 5e-3;  // applied when capped (≤ 1e-2), and retried (> 1e-3)
   };
   explicit ScriptedSolver(std::vector<Reply> replies, bool prepares = false)
       : replies_(std::move(replies)), prepares_(prepares) {}
@@ -39,7 +40,7 @@ class ScriptedSolver : public OcpSolver {
     out.solution.lambda = Eigen::VectorXd::Zero(d.constraints);
     out.solution.lower_multipliers = Eigen::VectorXd::Zero(d.variables);
     out.solution.upper_multipliers = Eigen::VectorXd::Zero(d.variables);
-    out.max_constraint_violation = 1e-3;
+    out.max_constraint_violation = r.violation;
     out.restarted_cold = r.restarted_cold;
     return out;
   }
@@ -103,6 +104,40 @@ TEST(Nmpc, AWarmSolveRestartedColdIsNotRetried) {
   EXPECT_TRUE(capped.retried);
   ASSERT_EQ(solver.requests.size(), 5u);
   EXPECT_FALSE(solver.requests[4].warm_start);
+}
+
+// A warm solve that stops at its cap within the constraint tolerance is not retried: its
+// iterate is applied, and the next step continues it with the budget of a warm solve and its
+// retry. With retry_min_violation = 0 it is retried.
+TEST(Nmpc, AWarmSolveCappedWithinTheConstraintToleranceIsNotRetried) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  const State x = c.start.state();
+  const Params& th = c.vehicle.params;
+  for (const double threshold : {1e-3, 0.0}) {
+    ScriptedSolver solver({{SolveStatus::kSuccess, 30},
+                           {SolveStatus::kIterationCap, 20, false, 1e-4},
+                           {SolveStatus::kSuccess, 6},
+                           {SolveStatus::kSuccess, 3}});
+    NmpcOptions o;
+    o.retry_min_violation = threshold;
+    Nmpc mpc(c, o, solver);
+    mpc.solve(0, x, th, &guess);
+    const NmpcStep capped = mpc.solve(1, x, th);
+    mpc.solve(2, x, th);
+    if (threshold > 0.0) {
+      EXPECT_FALSE(capped.retried);
+      EXPECT_EQ(capped.result.status, SolveStatus::kIterationCap);
+      ASSERT_EQ(solver.requests.size(), 3u);
+      EXPECT_TRUE(solver.requests[2].warm_start);  // step 2 continues it
+      EXPECT_EQ(solver.requests[2].max_iterations, 40);
+    } else {
+      EXPECT_TRUE(capped.retried);
+      ASSERT_EQ(solver.requests.size(), 4u);
+      EXPECT_FALSE(solver.requests[2].warm_start);
+      EXPECT_EQ(solver.requests[3].max_iterations, 20);  // after the converged retry
+    }
+  }
 }
 
 // A presolve is a cold solve of step 0's problem with its own cap; step 0 then starts warm from

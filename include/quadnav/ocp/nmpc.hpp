@@ -28,6 +28,10 @@ struct NmpcOptions {
   /// step stopped at its cap) has twice the warm cap instead and is retried only when it fails.
   /// Off: every warm solve has the warm cap and no retry.
   bool cold_retry = true;
+  /// A warm solve stopped at its cap is retried only when its iterate violates a constraint
+  /// by more than this (the solvers' constraint tolerance): within it, the iterate is applied
+  /// and the next step continues it. 0: retried whatever its violation.
+  double retry_min_violation = 1e-3;
 };
 
 /// One NMPC solve: the solver's answer and the plan it gives.
