@@ -11,6 +11,13 @@ double safeguard(double z, double dist, double mu) {
   return std::max(std::min(z, kKappaSigma * mu / dist), mu / (kKappaSigma * dist));
 }
 
+// Whether n contiguous values are all finite: x·0 is 0 for a finite x and NaN otherwise, and
+// Eigen sums in packets. (allFinite() on the row-major Jacobian of the rows visited it column by
+// column, one strided element at a time: half of evaluate()'s own time on the maze.)
+bool allFinite(const double* v, Eigen::Index n) {
+  return (Eigen::Map<const Eigen::ArrayXd>(v, n) * 0.0).sum() == 0.0;
+}
+
 // The slacks of the one-sided rows that their values c satisfy by more than the slack says,
 // moved to c: farther from the bound, so that |c − s| and the barrier term both fall. (Without
 // it, the second-order terms of thousands of inactive obstacle rows — each ~1e-3 — summed in
@@ -72,7 +79,7 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       } else {
         ocp.rowJacobian(k, s.w, s.c.data(), s.C);
       }
-      finite = finite && s.c.head(s.m).allFinite() && s.C.topRows(s.m).allFinite();
+      finite = finite && s.c.head(s.m).allFinite() && allFinite(s.C.data(), s.m * kNw);
       if (reset_ && finite) resetSlacks(s, s.c, s.s);
     }
     s.finite = finite && s.grad.allFinite() && s.Hl.allFinite();
