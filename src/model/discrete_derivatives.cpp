@@ -7,12 +7,12 @@ namespace quadnav {
 namespace {
 
 // Positions of the nonlinear variables (NonlinearHessian order: φ θ ψ p q r u1..u4).
-constexpr int kPhi = 0, kThe = 1, kPsi = 2, kP = 3, kQ = 4, kR = 5, kU1 = 6;
+constexpr int kPhi = 0, kThe = 1, kP = 3, kQ = 4, kR = 5, kU1 = 6;  // ψ is 2
 constexpr int kNw = kNx + kNu;
 
 // The partial derivatives below are those of the three blocks of dynamics() (eulerRates,
-// thrustAcceleration, angularAcceleration), written out by hand: at this size a hand-written
-// derivative costs a tenth of the AD passes it replaces (docs/benchmarks.md, "Hand-written
+// thrustAcceleration, angularAcceleration), written out by hand: with them the whole pass takes
+// 1.09 µs per stage against 2.46 µs with AD of the blocks (docs/benchmarks.md, "Hand-written
 // derivatives of the model's blocks"). The test OnePassDerivativesEqualTheWholeStepReference
 // holds them to the whole-step AD of dynamics() itself, so a change of the model that is not
 // made here too fails it.
