@@ -46,6 +46,7 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
       start.z.head<kNx>() = x;
     } else {
       start = problem_.shift(previous_, previous_N_);
+      req.shifted = true;
     }
     presolved_step_ = -1;
     // Its storage serves the solver's result: kept to the end of the step, it made the first

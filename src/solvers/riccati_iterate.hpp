@@ -60,6 +60,12 @@ struct Stage {
   mutable Part part;
 };
 
+/// A step of one stage: the variables' and the dynamics multiplier's.
+struct StageStep {
+  StageVector dw = StageVector::Zero();
+  State lambda = State::Zero();
+};
+
 class Iterate {
  public:
   /// Sizes every stage for N intervals and `rows` rows per stage (no allocation when smaller).
@@ -74,6 +80,10 @@ class Iterate {
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
   void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
                   bool start_x0 = false);
+  /// Moves the point (after initialise()) along `step` on stages 0..n−1 — w and λ by the
+  /// largest α ≤ 1 that keeps w a fraction 0.99 inside its bounds — and sets the rows' slacks
+  /// from their new values as initialise() does (pushed `push` inside). Returns α.
+  double predict(const StageOcp& ocp, const std::vector<StageStep>& step, int n, double push);
   /// Values, gradients, Jacobians and (per `hessian`) second derivatives at the iterate.
   /// False when a value is not finite.
   bool evaluate(const StageOcp& ocp, HessianApproximation hessian);
@@ -115,6 +125,8 @@ class Iterate {
   int horizon() const { return N_; }
   /// x_0 of the iterate (x̂, or the start's with initialise(…, start_x0)).
   State firstState() const { return st_[0].w.head<kNx>(); }
+  /// x_k of the iterate.
+  State stateAt(int k) const { return st_[k].w.head<kNx>(); }
 
   // The SQP's view of the iterate (riccati_iterate_sqp.cpp): no barrier, slacks at the rows'
   // values.

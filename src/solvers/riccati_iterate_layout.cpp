@@ -85,6 +85,31 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
   }
 }
 
+double Iterate::predict(const StageOcp& ocp, const std::vector<StageStep>& step, int n,
+                        double push) {
+  // One α for the whole step (clipping each variable at its bound instead, the direction lost,
+  // took more iterations: docs/benchmarks.md).
+  double alpha = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const Stage& s = st_[k];
+    for (int i = 0; i < kNw; ++i) {
+      const double d = step[k].dw[i];
+      if (s.has_lo[i] && d < 0.0) alpha = std::min(alpha, -0.99 * (s.w[i] - s.lo[i]) / d);
+      if (s.has_hi[i] && d > 0.0) alpha = std::min(alpha, 0.99 * (s.hi[i] - s.w[i]) / d);
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    Stage& s = st_[k];
+    for (int i = 0; i < kNw; ++i)
+      if (s.free[i]) s.w[i] += alpha * step[k].dw[i];
+    if (k >= 1) s.lambda += alpha * step[k].lambda;
+    ocp.rowValues(k, s.w, s.c.data());
+    for (int i = 0; i < s.m; ++i)
+      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+  }
+  return alpha;
+}
+
 PrimalDual Iterate::flat(const StageOcp& ocp) const {
   const int N = N_;
   const int M = static_cast<int>(ocp.obstacleConstraints().size());

@@ -78,6 +78,13 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   if (key == "bound_push") return number(o.bound_push);
   if (key == "warm_bound_push") return number(o.warm_bound_push);
   if (key == "warm_max_infeasibility") return number(o.warm_max_infeasibility);
+  if (key == "predictor_radius") return number(o.predictor_radius);
+  if (key == "warm_predictor") {
+    if (kv.value != "on" && kv.value != "off")
+      throw std::invalid_argument(flag + " warm_predictor=" + kv.value + ": must be on or off");
+    o.warm_predictor = kv.value == "on";
+    return;
+  }
   if (key == "slack_reset") {
     if (kv.value != "loop" && kv.value != "on" && kv.value != "off")
       throw std::invalid_argument(flag + " slack_reset=" + kv.value + ": must be loop, on or off");
@@ -110,7 +117,8 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
       "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
-      "bound_push, warm_bound_push, warm_max_infeasibility, slack_reset, mu_strategy, "
+      "bound_push, warm_bound_push, warm_max_infeasibility, warm_predictor, predictor_radius, "
+      "slack_reset, mu_strategy, "
       "threads)");
 }
 
@@ -118,11 +126,13 @@ struct RiccatiSolver::Workspace {
   explicit Workspace(int threads) : pool(threads) {}
   riccati::Iterate it, backup;
   std::vector<RiccatiStage> kkt, residual;
-  struct Step {
-    StageVector dw = StageVector::Zero();
-    State lambda = State::Zero();
-  };
+  using Step = riccati::StageStep;
   std::vector<Step> step_at_mu;  // Mehrotra's probing: the step for the monotone rule's μ
+  std::vector<Step> prediction;  // warm_predictor's step, stage by stage of the new horizon
+  // The last solve's factorisation in kkt (its horizon; −1: none to predict from) and its
+  // result's x_1, from which a shifted warm start is predicted.
+  int factor_N = -1;
+  State factor_x1 = State::Zero();
   std::vector<FilterEntry> filter;
   StagePool pool;
 };
@@ -143,6 +153,7 @@ void RiccatiSolver::reserve(const MultipleShootingProblem& problem) {
     ws.kkt.resize(N + 1);
     ws.residual.resize(N + 1);
     ws.step_at_mu.resize(N + 1);
+    ws.prediction.resize(N + 1);
   }
 }
 
@@ -170,7 +181,46 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool probe_cold = o.mu_strategy == MuStrategy::kProbing ||
                           (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
   bool probing = !warm && probe_cold;
+  // The tangential predictor: the previous solve's last Riccati gains carry x̂ − x_1 through
+  // its stages 1, 2, …, which are this horizon's 0, 1, … (the shift). Not beyond
+  // predictor_radius, where the linearisation misleads (docs/ocp.md).
+  const int prev_N = ws.factor_N;
+  ws.factor_N = -1;
+  const bool debug_log = log::enabled(log::Level::kDebug);
+  const int n_pred = std::min(N + 1, prev_N);
+  const bool predict =
+      o.warm_predictor && warm && request.shifted && prev_N >= 2 &&
+      (N == prev_N - 1 || N == prev_N) &&
+      (ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff() <= o.predictor_radius;
+  if (predict) {
+    State dx = ocp.initialState() - ws.factor_x1;
+    for (int j = 0; j < n_pred; ++j) {
+      const RiccatiStage& q = ws.kkt[j + 1];
+      Workspace::Step& p = ws.prediction[j];
+      p.dw.head<kNx>() = dx;
+      p.lambda = q.P.lazyProduct(dx);
+      if (j + 1 == prev_N) {
+        p.dw.tail<kNv>().setZero();
+        break;
+      }
+      p.dw.tail<kNv>() = q.Kt.transpose().lazyProduct(dx);
+      dx = q.J.lazyProduct(p.dw);
+    }
+  }
+  if (debug_log && !predict && prev_N >= 2 && warm && request.shifted && o.warm_predictor)
+    log::debug("riccati: not predicted: |x̂ − x_1| = " +
+               std::to_string((ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff()) +
+               " beyond predictor_radius");
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
+  if (predict) {
+    const double alpha = it.predict(ocp, ws.prediction, n_pred, o.warm_bound_push);
+    stats_.predicted = true;
+    if (debug_log)
+      log::debug("riccati: warm start predicted from |x̂ − x_1| = " +
+                 std::to_string((ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff()) +
+                 ", alpha = " + std::to_string(alpha));
+  }
+  bool factorised = false;  // below: kkt holds a factorisation of this solve
 
   SolveResult out;
   bool restarted_cold = false;  // below: a warm start too far from feasible
@@ -182,6 +232,10 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     // more iterations (step 1 of 120 random flights: +1 to +3 in most).
     out.solution.barrier = probing ? std::max(mu, lastMonotoneAboveFloor(o.mu_init, mu_min)) : mu;
     stats_.final_mu = mu;
+    if (factorised && status != SolveStatus::kFailure && out.solution.z.allFinite()) {
+      ws.factor_N = N;
+      ws.factor_x1 = it.stateAt(1);
+    }
     out.solve_time_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     if (log::enabled(log::Level::kDebug))
       log::debug("riccati: " + std::string(word) + " after " + std::to_string(out.iterations) +
@@ -198,6 +252,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
                  " above warm_max_infeasibility: cold from its primal point");
     warm = false;
     restarted_cold = true;
+    stats_.predicted = false;
     mu = o.mu_init;
     stats_.initial_mu = mu;
     probing = probe_cold;
@@ -266,6 +321,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       }
       delta_last = delta;
     }
+    factorised = true;
     // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
     // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
     // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is

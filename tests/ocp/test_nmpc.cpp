@@ -141,8 +141,8 @@ TEST(Nmpc, AWarmSolveCappedWithinTheConstraintToleranceIsNotRetried) {
 }
 
 // A presolve is a cold solve of step 0's problem with its own cap; step 0 then starts warm from
-// its solution unshifted, with x_0 the state measured at step 0, and step 1 shifts as usual.
-// A failed presolve leaves step 0 cold.
+// its solution unshifted, with x_0 the state measured at step 0, and step 1 shifts as usual (and
+// says so: SolveRequest::shifted). A failed presolve leaves step 0 cold.
 TEST(Nmpc, APresolvedStepStartsWarmFromThePresolveUnshifted) {
   const Course c = testing::bundledCourse("default");
   const Trajectory guess = testing::astarGuess(c);
@@ -164,6 +164,9 @@ TEST(Nmpc, APresolvedStepStartsWarmFromThePresolveUnshifted) {
   EXPECT_TRUE(solver.requests[0].steps_follow);
   EXPECT_TRUE(solver.requests[1].warm_start);
   EXPECT_EQ(solver.requests[1].max_iterations, NmpcOptions{}.warm_max_iterations);
+  EXPECT_FALSE(solver.requests[0].shifted);
+  EXPECT_FALSE(solver.requests[1].shifted);
+  EXPECT_TRUE(solver.requests[2].shifted);
   Eigen::VectorXd expected = solver.starts[0].z;  // the presolve's solution (the scripted
   expected.head<kNx>() = measured;                // solver returns its start)
   EXPECT_EQ(solver.starts[1].z, expected);

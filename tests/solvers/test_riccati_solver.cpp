@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "quadnav/course/course_reader.hpp"
 #include "quadnav/ocp/open_loop.hpp"
@@ -219,6 +220,65 @@ TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
   EXPECT_NEAR(warm.objective, cold.objective, 1e-3 * cold.objective);
 }
 
+// The warm predictor is the tangential predictor: a shifted warm start whose x̂ moved from the
+// previous plan's x_1 by δ is carried by the previous solve's Riccati gains to within O(δ²) of
+// the new solution, where the shifted start alone is O(δ) away.
+TEST(RiccatiSolver, TheWarmPredictorIsFirstOrderInTheMeasuredState) {
+  const Course c = bundledCourse("default");
+  const int N = c.timing.totalSteps();
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(N, 0.0, c.start.state(), c.vehicle.params);
+  RiccatiSolver solver(tight());
+  const SolveResult first =
+      solver.solveOcp(p, PrimalDual{p.pack(astarGuess(c)), {}, {}, {}}, SolveRequest{200, false});
+  ASSERT_TRUE(first.converged()) << first.solver_status;
+  for (const double delta : {1e-3, 1e-2}) {
+    State x1 = p.unpack(first.solution.z).x[1];
+    x1[kPx] += delta;
+    x1[kVz] -= delta;
+    MultipleShootingProblem next(c, OcpOptions{});
+    next.configure(N - 1, c.timing.sample_time, x1, c.vehicle.params);
+    const PrimalDual shifted = next.shift(first.solution, N);
+    SolveRequest look{0, true};  // no iteration: the start as the solver takes it
+    look.shifted = true;
+    RiccatiSolver again(tight());
+    const SolveResult solved = again.solveOcp(next, shifted, SolveRequest{200, true});
+    ASSERT_TRUE(solved.converged()) << solved.solver_status;
+    solver.solveOcp(p, first.solution, SolveRequest{200, true});  // its factorisation again
+    const SolveResult predicted = solver.solveOcp(next, shifted, look);
+    EXPECT_TRUE(solver.statistics().predicted);
+    const double before = (shifted.z - solved.solution.z).lpNorm<Eigen::Infinity>();
+    const double after = (predicted.solution.z - solved.solution.z).lpNorm<Eigen::Infinity>();
+    EXPECT_LT(after, 0.1 * before) << "delta " << delta << ": " << before << " -> " << after;
+  }
+  // Off, or beyond predictor_radius (0.03 by default), the start stays as shifted.
+  RiccatiOptions off = tight();
+  setRiccatiOption(off, "warm_predictor=off");
+  RiccatiOptions wide = tight();
+  setRiccatiOption(wide, "predictor_radius=1");
+  for (const auto& [options, delta, predicts] :
+       {std::tuple{off, 1e-2, false}, std::tuple{tight(), 0.05, false},
+        std::tuple{wide, 0.05, true}}) {
+    RiccatiSolver s(options);
+    s.solveOcp(p, first.solution, SolveRequest{200, true});
+    MultipleShootingProblem next(c, OcpOptions{});
+    State x1 = p.unpack(first.solution.z).x[1];
+    x1[kPx] += delta;
+    next.configure(N - 1, c.timing.sample_time, x1, c.vehicle.params);
+    SolveRequest look{0, true};
+    look.shifted = true;
+    const PrimalDual shifted = next.shift(first.solution, N);
+    const SolveResult kept = s.solveOcp(next, shifted, look);
+    EXPECT_EQ(s.statistics().predicted, predicts) << delta;
+    const double moved = (kept.solution.z - shifted.z).lpNorm<Eigen::Infinity>();
+    if (predicts) {
+      EXPECT_GT(moved, 1e-3);
+    } else {
+      EXPECT_LT(moved, 1e-5);
+    }
+  }
+}
+
 TEST(RiccatiSolver, IterationCapReturnsTheLastIterate) {
   const Course c = bundledCourse("narrow10");
   RiccatiSolver solver;
@@ -342,6 +402,14 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
                 .find("mu_strategy=adaptive: must be loop, probing or monotone"),
             std::string::npos);
   EXPECT_NE(message("slack_reset=yes").find("slack_reset=yes: must be loop, on or off"),
+            std::string::npos);
+  setRiccatiOption(o, "warm_predictor=off");
+  EXPECT_FALSE(o.warm_predictor);
+  setRiccatiOption(o, "predictor_radius=0.1");
+  EXPECT_EQ(o.predictor_radius, 0.1);
+  setRiccatiOption(o, "warm_predictor=on");
+  EXPECT_TRUE(o.warm_predictor);
+  EXPECT_NE(message("warm_predictor=1").find("warm_predictor=1: must be on or off"),
             std::string::npos);
 }
 

@@ -89,6 +89,9 @@ struct SolveRequest {
   /// ready for them after its result is known (RTI's warm-up) and take its closed-loop
   /// settings (the Riccati solver's slack reset; docs/ocp.md).
   bool steps_follow = false;
+  /// The start is the previous solve's result shifted by one stage, x_0 the new measurement
+  /// (Nmpc's warm steps): a solver may move it along that solve's sensitivity to x_0.
+  bool shifted = false;
 };
 
 class NlpSolver {

@@ -50,6 +50,13 @@ struct RiccatiOptions {
   /// A warm start whose primal infeasibility (max |defect|, |c − s|) is above this is solved
   /// cold from its primal point (SolveResult::restarted_cold); 1e20: never.
   double warm_max_infeasibility = 0.3;
+  /// A shifted warm start (SolveRequest::shifted) moved along the previous solve's
+  /// sensitivity to the state at its stage 1: the Riccati gains of its last Newton step applied
+  /// to x̂ − x_1 (the tangential predictor), within the bounds (`warm_predictor=on|off`).
+  bool warm_predictor = true;
+  /// The predictor only where max |x̂ − x_1| (the state's units: m, rad, m/s, rad/s) is at
+  /// most this; a larger departure starts from the shifted point as it is.
+  double predictor_radius = 0.03;
   SlackReset slack_reset = SlackReset::kInLoop;  ///< `slack_reset=loop|on|off`
   MuStrategy mu_strategy = MuStrategy::kInLoop;  ///< `mu_strategy=loop|probing|monotone`
   /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
@@ -69,7 +76,8 @@ struct RiccatiStatistics {
   int soft_restorations = 0;  ///< steps taken because they reduced the KKT error (no line search)
   double initial_mu = 0.0;    ///< barrier parameter the solve started at
   double final_mu = 0.0;
-  int probing_steps = 0;  ///< iterations whose μ Mehrotra's probing lowered
+  int probing_steps = 0;   ///< iterations whose μ Mehrotra's probing lowered
+  bool predicted = false;  ///< whether the solve started from the predicted warm start
 };
 
 class RiccatiSolver : public OcpSolver {
