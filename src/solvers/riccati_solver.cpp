@@ -188,10 +188,11 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   ws.factor_N = -1;
   const bool debug_log = log::enabled(log::Level::kDebug);
   const int n_pred = std::min(N + 1, prev_N);
-  const bool predict =
-      o.warm_predictor && warm && request.shifted && prev_N >= 2 &&
-      (N == prev_N - 1 || N == prev_N) &&
-      (ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff() <= o.predictor_radius;
+  const bool can_predict = o.warm_predictor && warm && request.shifted && prev_N >= 2 &&
+                           (N == prev_N - 1 || N == prev_N);
+  const double departure =
+      can_predict ? (ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff() : 0.0;
+  const bool predict = can_predict && departure <= o.predictor_radius;
   if (predict) {
     State dx = ocp.initialState() - ws.factor_x1;
     for (int j = 0; j < n_pred; ++j) {
@@ -207,18 +208,16 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       dx = q.J.lazyProduct(p.dw);
     }
   }
-  if (debug_log && !predict && prev_N >= 2 && warm && request.shifted && o.warm_predictor)
-    log::debug("riccati: not predicted: |x̂ − x_1| = " +
-               std::to_string((ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff()) +
-               " beyond predictor_radius");
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
   if (predict) {
     const double alpha = it.predict(ocp, ws.prediction, n_pred, o.warm_bound_push);
     stats_.predicted = true;
     if (debug_log)
-      log::debug("riccati: warm start predicted from |x̂ − x_1| = " +
-                 std::to_string((ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff()) +
+      log::debug("riccati: warm start predicted from |x̂ − x_1| = " + std::to_string(departure) +
                  ", alpha = " + std::to_string(alpha));
+  } else if (can_predict && debug_log) {
+    log::debug("riccati: not predicted: |x̂ − x_1| = " + std::to_string(departure) +
+               " beyond predictor_radius");
   }
   bool factorised = false;  // below: kkt holds a factorisation of this solve
 
