@@ -49,7 +49,7 @@ NlpDimensions MultipleShootingProblem::dimensions() const {
   d.variables = kStage * N + kNx;
   d.constraints = rowsPerStage() * N;
   d.jacobian_nonzeros = jacobianPerStage() * N;
-  d.hessian_nonzeros = hessianPerStage() * N + 3;
+  d.hessian_nonzeros = hessianPerStage() * N + 6;  // + x_N's rates and positions
   return d;
 }
 
@@ -110,6 +110,7 @@ void MultipleShootingProblem::hessianStructure(int* rows, int* cols) const {
         for (int b = 0; b <= a; ++b) rows[e] = cn + a, cols[e++] = cn + b;
   }
   for (int i = 0; i < 3; ++i) rows[e] = cols[e] = kStage * N + kRates + i, ++e;
+  for (int i = 0; i < 3; ++i) rows[e] = cols[e] = kStage * N + i, ++e;  // the terminal reference's
 }
 
 double MultipleShootingProblem::objective(const double* z) const {
@@ -201,7 +202,11 @@ void MultipleShootingProblem::hessianValues(const double* z, double sigma, const
         for (int b = 0; b <= a; ++b) v[e++] = Hp(a, b);
     }
   }
-  for (int i = 0; i < 3; ++i) v[e++] = 2.0 * sigma * options().rate_weight;
+  StageVector wN = StageVector::Zero();
+  wN.head<kNx>() = Eigen::Map<const State>(z + kStage * N);
+  stages_.costDerivatives(N, wN, g, h);
+  for (int i = 0; i < 3; ++i) v[e++] = sigma * h[kRates + i];
+  for (int i = 0; i < 3; ++i) v[e++] = sigma * h[i];
 }
 
 Eigen::VectorXd MultipleShootingProblem::pack(const Trajectory& tr) const {

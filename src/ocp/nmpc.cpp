@@ -37,6 +37,21 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
   step.horizon = horizonAt(j);
   const double t0 = j * course_.timing.sample_time;
   problem_.configure(step.horizon, t0, x, theta);
+  if (guess && !guess->x.empty() && !has_previous_ && opt_.horizon == HorizonMode::kReceding) {
+    reference_.clear();
+    for (const State& g : guess->x) reference_.push_back(g.head<3>());
+    reference_j0_ = j;
+  }
+  const int window_opens = course_.timing.targetSteps() - opt_.ocp.terminal_margin_steps;
+  const bool pull = opt_.horizon == HorizonMode::kReceding && !reference_.empty() &&
+                    j + step.horizon < window_opens;
+  if (pull) {
+    const int i =
+        std::clamp(j + step.horizon - reference_j0_, 0, static_cast<int>(reference_.size()) - 1);
+    problem_.setTerminalReference(&reference_[i]);
+  } else {
+    problem_.setTerminalReference(nullptr);
+  }
   PrimalDual start;
   SolveRequest req;
   req.steps_follow = true;

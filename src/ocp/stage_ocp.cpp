@@ -35,6 +35,11 @@ void StageOcp::configure(int N, double t0, const State& x0, const Params& theta)
   u_hover_ = hoverThrust(theta);
 }
 
+void StageOcp::setTerminalReference(const Eigen::Vector3d* r) {
+  has_reference_ = r != nullptr;
+  if (r) reference_ = *r;
+}
+
 bool StageOcp::inTerminalWindow(int k) const {
   return k >= opt_.terminal_first_node && t0_ + k * dt_ >= t_window_ - 1e-9 * dt_;
 }
@@ -47,6 +52,8 @@ double StageOcp::cost(int k, const StageVector& w) const {
   }
   for (int i = 0; i < 3; ++i) f += opt_.rate_weight * w[kRateP + i] * w[kRateP + i];
   if (k < N_) f += opt_.thrust_penalty * w[kSlack];
+  if (k == N_ && has_reference_)
+    f += opt_.terminal_reference_weight * (w.head<3>() - reference_).squaredNorm();
   return f;
 }
 
@@ -57,7 +64,13 @@ void StageOcp::costDerivatives(int k, const StageVector& w, StageVector& g, Stag
     g[kRateP + i] = 2.0 * opt_.rate_weight * w[kRateP + i];
     h[kRateP + i] = 2.0 * opt_.rate_weight;
   }
-  if (k == N_) return;
+  if (k == N_) {
+    if (has_reference_) {
+      g.head<3>() = 2.0 * opt_.terminal_reference_weight * (w.head<3>() - reference_);
+      h.head<3>().setConstant(2.0 * opt_.terminal_reference_weight);
+    }
+    return;
+  }
   for (int i = 0; i < kNu; ++i) {
     g[kU + i] = 2.0 * opt_.effort_weight * (w[kU + i] - u_hover_);
     h[kU + i] = 2.0 * opt_.effort_weight;

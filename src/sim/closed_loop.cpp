@@ -76,19 +76,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   std::normal_distribution<double> input_normal(0.0, 1.0);
   Ekf ekf(course.start.state(), nominal, opt.ekf, dt);
   Nmpc mpc(course, opt.nmpc, solver);
-  // The cost has no term toward the target: a receding horizon that ends before the terminal
-  // window opens leaves the plan where it is until the window comes within it
-  // (docs/closed_loop.md, "Horizon").
-  if (opt.nmpc.horizon == HorizonMode::kReceding) {
-    const int opens = course.timing.targetSteps() - opt.nmpc.ocp.terminal_margin_steps;
-    if (opt.nmpc.receding_length < opens)
-      log::warning("receding horizon of " + std::to_string(opt.nmpc.receding_length) +
-                   " intervals ends before the terminal window opens (step " +
-                   std::to_string(opens) +
-                   "): nothing pulls the plan toward the target until then; the flight is "
-                   "likely to miss it (a length of at least " +
-                   std::to_string(opens) + ", or the shrinking horizon)");
-  }
 
   // Delay compensation: the inputs already sent for the next d steps, and the guess shifted to
   // the first solve's time t_d.

@@ -219,10 +219,8 @@ expect 0 "" -- "$Q" fly "$C/rotated.json" --no-report --out "$tmp/again"
 [ -e "$tmp/again/report.html" ] && { echo "FAIL: a stale report.html stayed beside new logs"; fail=1; }
 expect 0 "shorter than the fastest possible travel" -- "$Q" check "$tmp/rush.json"
 expect 0 "only 21 of the 40 obstacles" -- "$Q" generate --seed 3 --obstacles 40 --out "$tmp/g40.json"
-# A receding horizon that ends before the terminal window opens is warned about (and misses the
-# target: nothing in the cost pulls toward it); one that reaches the window flies without it.
-expect 1 "ends before the terminal window opens (step 75)" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 1 --horizon receding --horizon-length 30 --no-report --out "$tmp/rh30"
-expect 0 "" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 1 --horizon receding --horizon-length 80 --no-report --out "$tmp/rh80"
-grep -q "terminal window opens" "$tmp/err" && { echo "FAIL: a receding horizon that reaches the window was warned about"; fail=1; }
+# A receding horizon that ends before the terminal window opens (step 75 here) reaches the
+# target too: its terminal cost pulls it along the A* guess.
+expect 0 "" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 1 --horizon receding --horizon-length 30 --no-report --out "$tmp/rh30"
 [ $fail -eq 0 ] && echo "cli exit codes: all passed"
 exit $fail

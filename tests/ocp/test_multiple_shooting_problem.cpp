@@ -13,7 +13,8 @@
 namespace quadnav {
 namespace {
 
-// An awkward small problem: rotated box, one flyable and one tall obstacle, active thrust limit.
+// An awkward small problem: rotated box, one flyable and one tall obstacle, active thrust limit,
+// a terminal reference.
 Course smallCourse() {
   Course c = loadCourse(std::string(QUADNAV_SOURCE_DIR) + "/courses/rotated.json");
   c.vehicle.limits.total_thrust_max = 2.2;
@@ -33,6 +34,8 @@ struct Fixture {
     State x0 = course.start.state();
     x0.segment<3>(3) << 0.1, -0.2, 0.3;
     problem.configure(N, 0.0, x0, course.vehicle.params);
+    const Eigen::Vector3d reference(1.0, -2.0, -1.5);  // the receding horizon's terminal cost
+    problem.setTerminalReference(&reference);
     const NlpDimensions d = problem.dimensions();
     z.resize(d.variables);
     for (int i = 0; i < d.variables; ++i) z[i] = 0.3 * U(rng);

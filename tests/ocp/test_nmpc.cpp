@@ -24,6 +24,7 @@ class ScriptedSolver : public OcpSolver {
   std::vector<SolveRequest> requests;
   std::vector<Params> params;  // the problem's θ at each solve
   std::vector<PrimalDual> starts;
+  std::vector<bool> references;  // whether the problem had a terminal reference
   std::string name() const override { return "scripted"; }
   bool preparesBeforeMeasurement() const override { return prepares_; }
   SolveResult solveOcp(const MultipleShootingProblem& p, const PrimalDual& start,
@@ -32,6 +33,7 @@ class ScriptedSolver : public OcpSolver {
     requests.push_back(req);
     params.push_back(p.params());
     starts.push_back(start);
+    references.push_back(p.stages().hasTerminalReference());
     SolveResult out;
     out.status = r.status;
     out.iterations = r.iterations;
@@ -49,6 +51,35 @@ class ScriptedSolver : public OcpSolver {
   std::vector<Reply> replies_;
   bool prepares_;
 };
+
+// A receding horizon that ends before the terminal window opens (default course: T_t = 8 s, the
+// window from step 75) gets the terminal cost toward the cold start's guess, at its position at
+// the horizon's end; from the step whose horizon reaches the window on it has none; the
+// shrinking horizon never has one.
+TEST(Nmpc, ARecedingHorizonShortOfTheWindowIsPulledAlongTheGuess) {
+  const Course c = testing::bundledCourse("default");
+  const Trajectory guess = testing::astarGuess(c);
+  NmpcOptions o;
+  o.horizon = HorizonMode::kReceding;
+  o.receding_length = 30;
+  std::vector<ScriptedSolver::Reply> replies(50, {SolveStatus::kSuccess, 1});
+  ScriptedSolver solver(replies);
+  Nmpc mpc(c, o, solver);
+  const State x = c.start.state();
+  const Params& th = c.vehicle.params;
+  mpc.solve(0, x, th, &guess);
+  EXPECT_TRUE(solver.references.back());
+  for (int j = 1; j <= 45; ++j) {
+    mpc.solve(j, x, th);
+    EXPECT_EQ(solver.references.back(), j + 30 < 75) << "step " << j;
+  }
+  ScriptedSolver plain(replies);
+  Nmpc shrinking(c, NmpcOptions{}, plain);
+  shrinking.solve(0, x, th, &guess);
+  shrinking.solve(1, x, th);
+  EXPECT_FALSE(plain.references[0]);
+  EXPECT_FALSE(plain.references[1]);
+}
 
 // A warm solve that continues a capped one (budget 2 × 20) and fails after 30 iterations is
 // retried cold with the 10 that are left: no step exceeds the budget of a warm solve and its

@@ -40,6 +40,8 @@ class MultipleShootingProblem : public SparseNlp {
   /// Sets the horizon: N intervals, the time t0 [s] of node 0 since the start of the course,
   /// the fixed initial state and the model parameters θ.
   void configure(int N, double t0, const State& x0, const Params& theta);
+  /// StageOcp::setTerminalReference.
+  void setTerminalReference(const Eigen::Vector3d* r) { stages_.setTerminalReference(r); }
 
   /// The stage-wise description of the same problem.
   const StageOcp& stages() const { return stages_; }

@@ -2,6 +2,7 @@
 // Nonlinear MPC by repeated multiple-shooting solves: warm start from the shifted previous
 // primal–dual solution and a shrinking (or fixed receding) horizon.
 #include <memory>
+#include <vector>
 
 #include "quadnav/course/course.hpp"
 #include "quadnav/ocp/multiple_shooting_problem.hpp"
@@ -53,6 +54,9 @@ class Nmpc {
   /// The first call, or one after reset(), starts cold from `guess` (which must cover at least
   /// horizonAt(j) intervals: it is cut or padded with its last state); later calls shift the
   /// previous solution. The returned step's plan starts at x.
+  /// With the receding horizon, a solve whose horizon ends before the terminal window opens
+  /// gets a terminal cost toward the last cold start's guess at the horizon's end (its position
+  /// there, or its last one): without it nothing pulls the plan toward the target.
   /// `prior_theta`: θ̂ before this sample's measurement (the filter's prediction). A warm step
   /// of a solver that prepares it before the measurement (RTI) is set up with it, so that of
   /// the measurement it reads only x (a cold retry takes θ again); null: θ throughout.
@@ -88,6 +92,9 @@ class Nmpc {
   bool has_previous_ = false;
   bool previous_converged_ = false;  ///< whether previous_ is a converged solution
   int presolved_step_ = -1;          ///< the step whose problem previous_ solves (presolve())
+  // The receding horizon's reference: the last cold start's guess positions, from step ref_j0_.
+  std::vector<Eigen::Vector3d> reference_;
+  int reference_j0_ = 0;
 };
 
 }  // namespace quadnav

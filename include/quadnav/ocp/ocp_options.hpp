@@ -30,6 +30,9 @@ struct OcpOptions {
   int terminal_first_node = 2;
   /// Half-width of the terminal window as a fraction of the course tolerance ε.
   double terminal_tolerance_scale = 0.8;
+  /// w_T [1/m²] of w_T ‖p_N − r‖², the pull of a horizon that ends before the terminal window
+  /// toward the reference r (Nmpc's receding horizon: the guess's position at the horizon's end).
+  double terminal_reference_weight = 100.0;
 };
 
 }  // namespace quadnav

@@ -43,6 +43,11 @@ class StageOcp {
 
   /// Sets the horizon: N intervals, the time t0 [s] of node 0, the initial state x̂ and θ.
   void configure(int N, double t0, const State& x0, const Params& theta);
+  /// A terminal cost w_T ‖p_N − r‖² toward `r` (OcpOptions::terminal_reference_weight); null:
+  /// none (the default). Kept by configure().
+  void setTerminalReference(const Eigen::Vector3d* r);
+  /// Whether a terminal reference is set.
+  bool hasTerminalReference() const { return has_reference_; }
 
   int horizon() const { return N_; }
   double t0() const { return t0_; }
@@ -119,6 +124,8 @@ class StageOcp {
   State x0_ = State::Zero();
   Params theta_;
   double u_hover_ = 0.0;
+  bool has_reference_ = false;
+  Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace quadnav
