@@ -42,9 +42,8 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
     for (const State& g : guess->x) reference_.push_back(g.head<3>());
     reference_j0_ = j;
   }
-  const int window_opens = course_.timing.targetSteps() - opt_.ocp.terminal_margin_steps;
   const bool pull = opt_.horizon == HorizonMode::kReceding && !reference_.empty() &&
-                    j + step.horizon < window_opens;
+                    !problem_.stages().inTerminalWindow(step.horizon);
   if (pull) {
     const int i =
         std::clamp(j + step.horizon - reference_j0_, 0, static_cast<int>(reference_.size()) - 1);

@@ -60,12 +60,6 @@ struct Stage {
   mutable Part part;
 };
 
-/// A step of one stage: the variables' and the dynamics multiplier's.
-struct StageStep {
-  StageVector dw = StageVector::Zero();
-  State lambda = State::Zero();
-};
-
 class Iterate {
  public:
   /// Sizes every stage for N intervals and `rows` rows per stage (no allocation when smaller).
@@ -83,7 +77,7 @@ class Iterate {
   /// Moves the point (after initialise()) along `step` on stages 0..n−1 — w and λ by the
   /// largest α ≤ 1 that keeps w a fraction 0.99 inside its bounds — and sets the rows' slacks
   /// from their new values as initialise() does (pushed `push` inside). Returns α.
-  double predict(const StageOcp& ocp, const std::vector<StageStep>& step, int n, double push);
+  double predict(const StageOcp& ocp, const std::vector<RiccatiStep>& step, int n, double push);
   /// Values, gradients, Jacobians and (per `hessian`) second derivatives at the iterate.
   /// False when a value is not finite.
   bool evaluate(const StageOcp& ocp, HessianApproximation hessian);

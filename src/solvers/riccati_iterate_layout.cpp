@@ -85,7 +85,7 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
   }
 }
 
-double Iterate::predict(const StageOcp& ocp, const std::vector<StageStep>& step, int n,
+double Iterate::predict(const StageOcp& ocp, const std::vector<RiccatiStep>& step, int n,
                         double push) {
   // One α for the whole step (clipping each variable at its bound instead, the direction lost,
   // took more iterations: docs/benchmarks.md).

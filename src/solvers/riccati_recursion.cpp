@@ -154,6 +154,23 @@ int riccatiSolve(std::vector<RiccatiStage>& st, int N, const State& dx0, double 
   return -1;
 }
 
+void riccatiSensitivity(const std::vector<RiccatiStage>& st, int N, int first, int n,
+                        const State& dx, std::vector<RiccatiStep>& out) {
+  State d = dx;
+  for (int j = 0; j < n; ++j) {
+    const RiccatiStage& s = st[first + j];
+    RiccatiStep& o = out[j];
+    o.dw.head<kNx>() = d;
+    o.lambda = s.P.lazyProduct(d);
+    if (first + j == N) {
+      o.dw.tail<kNv>().setZero();
+      return;
+    }
+    o.dw.tail<kNv>() = s.Kt.transpose().lazyProduct(d);
+    d = s.J.lazyProduct(o.dw);
+  }
+}
+
 void riccatiResolve(std::vector<RiccatiStage>& st, int N, const State& dx0) {
   // p_k = q_k + A_kᵀ v + K_kᵀ (r_k + B_kᵀ v), since S̄_k = −R̄_k K_k.
   RiccatiStage& last = st[N];

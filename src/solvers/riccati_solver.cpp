@@ -126,7 +126,7 @@ struct RiccatiSolver::Workspace {
   explicit Workspace(int threads) : pool(threads) {}
   riccati::Iterate it, backup;
   std::vector<RiccatiStage> kkt, residual;
-  using Step = riccati::StageStep;
+  using Step = RiccatiStep;
   std::vector<Step> step_at_mu;  // Mehrotra's probing: the step for the monotone rule's μ
   std::vector<Step> prediction;  // warm_predictor's step, stage by stage of the new horizon
   // The last solve's factorisation in kkt (its horizon; −1: none to predict from) and its
@@ -186,36 +186,22 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   // predictor_radius, where the linearisation misleads (docs/ocp.md).
   const int prev_N = ws.factor_N;
   ws.factor_N = -1;
-  const bool debug_log = log::enabled(log::Level::kDebug);
+  const bool debug = log::enabled(log::Level::kDebug);
   const int n_pred = std::min(N + 1, prev_N);
   const bool can_predict = o.warm_predictor && warm && request.shifted && prev_N >= 2 &&
                            (N == prev_N - 1 || N == prev_N);
-  const double departure =
-      can_predict ? (ocp.initialState() - ws.factor_x1).cwiseAbs().maxCoeff() : 0.0;
+  const State dx = ocp.initialState() - ws.factor_x1;
+  const double departure = can_predict ? dx.cwiseAbs().maxCoeff() : 0.0;
   const bool predict = can_predict && departure <= o.predictor_radius;
-  if (predict) {
-    State dx = ocp.initialState() - ws.factor_x1;
-    for (int j = 0; j < n_pred; ++j) {
-      const RiccatiStage& q = ws.kkt[j + 1];
-      Workspace::Step& p = ws.prediction[j];
-      p.dw.head<kNx>() = dx;
-      p.lambda = q.P.lazyProduct(dx);
-      if (j + 1 == prev_N) {
-        p.dw.tail<kNv>().setZero();
-        break;
-      }
-      p.dw.tail<kNv>() = q.Kt.transpose().lazyProduct(dx);
-      dx = q.J.lazyProduct(p.dw);
-    }
-  }
+  if (predict) riccatiSensitivity(ws.kkt, prev_N, 1, n_pred, dx, ws.prediction);
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
   if (predict) {
     const double alpha = it.predict(ocp, ws.prediction, n_pred, o.warm_bound_push);
     stats_.predicted = true;
-    if (debug_log)
+    if (debug)
       log::debug("riccati: warm start predicted from |x̂ − x_1| = " + std::to_string(departure) +
                  ", alpha = " + std::to_string(alpha));
-  } else if (can_predict && debug_log) {
+  } else if (can_predict && debug) {
     log::debug("riccati: not predicted: |x̂ − x_1| = " + std::to_string(departure) +
                " beyond predictor_radius");
   }
@@ -267,7 +253,6 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const double theta_min = 1e-4 * std::max(1.0, theta);
   double delta_last = 0.0;
   int acceptable_count = 0;
-  const bool debug = log::enabled(log::Level::kDebug);
   if (debug)
     log::debug("riccati: N = " + std::to_string(N) + ", " + (warm ? "warm" : "cold") +
                " start, mu = " + std::to_string(mu) + (reset ? ", slack reset" : "") +

@@ -34,6 +34,19 @@ struct RiccatiStage {
   Eigen::Matrix<double, kNv, 1> L_inv = Eigen::Matrix<double, kNv, 1>::Ones();
 };
 
+/// A step of one stage: the variables' and the dynamics multiplier's.
+struct RiccatiStep {
+  StageVector dw = StageVector::Zero();
+  State lambda = State::Zero();
+};
+
+/// The first-order change of the last factorisation's solution when the state of stage `first`
+/// moves by dx: Δx_first = dx, Δv_k = K_k Δx_k, Δx_{k+1} = A_k Δx_k + B_k Δv_k, Δλ_k = P_k Δx_k
+/// (the feed-forward terms vanish: the system is solved). Stages first..first+n−1 (≤ N; stage
+/// N's controls zero) into out[0..n).
+void riccatiSensitivity(const std::vector<RiccatiStage>& st, int N, int first, int n,
+                        const State& dx, std::vector<RiccatiStep>& out);
+
 /// Solves the QP of stages st[0..N] with `delta`·I added to every H_k. Returns the first stage
 /// k whose reduced Hessian R̄_k = R_k + B_kᵀ P_{k+1} B_k + δI is not positive definite (then the
 /// KKT matrix does not have the inertia an interior point needs: raise δ), or −1 on success.
