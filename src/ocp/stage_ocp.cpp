@@ -25,6 +25,7 @@ StageOcp::StageOcp(const Course& course, const OcpOptions& options)
   for (const auto& o : course.obstacles)
     obstacles_.emplace_back(o.inflated(grow), course.canFlyOver(o), options.obstacle_sharpness,
                             options.tall_obstacle_margin);
+  for (int j = 0; j < static_cast<int>(obstacles_.size()); ++j) all_obstacles_.push_back(j);
 }
 
 void StageOcp::configure(int N, double t0, const State& x0, const Params& theta) {
@@ -144,18 +145,34 @@ void StageOcp::rowBounds(int k, double* lo, double* hi) const {
 }
 
 void StageOcp::positionRowValues(const Eigen::Vector3d& p, double* c) const {
+  positionRowValues(p, c, all_obstacles_.data(), static_cast<int>(all_obstacles_.size()));
+}
+
+void StageOcp::positionRowValues(const Eigen::Vector3d& p, double* c, const int* obstacles,
+                                 int n) const {
   Eigen::Map<Eigen::Vector3d> box(c);
   box = box_R_.transpose() * (p - box_c_);
-  for (std::size_t j = 0; j < obstacles_.size(); ++j) c[kBoxRows + j] = obstacles_[j].value(p);
+  for (int i = 0; i < n; ++i) c[kBoxRows + i] = obstacles_[obstacles[i]].value(p);
 }
 
 void StageOcp::rowValues(int k, const StageVector& w, double* c) const {
+  rowValues(k, w, c, all_obstacles_.data(), static_cast<int>(all_obstacles_.size()));
+}
+
+void StageOcp::rowValues(int k, const StageVector& w, double* c, const int* obstacles,
+                         int n) const {
   int r = 0;
   if (k < N_) c[r++] = w.segment<kNu>(kU).sum() - w[kSlack];
-  if (k >= 1) positionRowValues(w.head<3>(), c + r);
+  if (k >= 1) positionRowValues(w.head<3>(), c + r, obstacles, n);
 }
 
 void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J, const double* y,
+                           Eigen::Matrix3d* Hp) const {
+  rowJacobian(k, w, c, J, all_obstacles_.data(), static_cast<int>(all_obstacles_.size()), y, Hp);
+}
+
+void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J,
+                           const int* obstacles, int n, const double* y,
                            Eigen::Matrix3d* Hp) const {
   if (Hp) Hp->setZero();
   int r = 0;
@@ -173,8 +190,8 @@ void StageOcp::rowJacobian(int k, const StageVector& w, double* c, RowJacobian& 
     J.row(r).setZero();
     J.row(r).head<3>() = box_R_.col(a).transpose();
   }
-  for (const auto& o : obstacles_) {
-    const ObstacleEvaluation e = o.evaluate(p);
+  for (int i = 0; i < n; ++i) {
+    const ObstacleEvaluation e = obstacles_[obstacles[i]].evaluate(p);
     c[r] = e.value;
     J.row(r).setZero();
     J.row(r).head<3>() = e.gradient.transpose();

@@ -44,6 +44,8 @@ void Iterate::reserve(int N, int rows) {
       s.row_lo.assign(rows, 0);
       s.row_hi.assign(rows, 0);
       s.C.setZero(rows, kNw);
+      for (std::vector<int>* v : {&s.kept, &s.left}) v->reserve(rows);
+      s.left_distance.reserve(rows);
     }
   }
   // result()'s violation check, touched here for the largest horizon: a step that first needs
@@ -72,12 +74,13 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       finite = s.F.allFinite() && s.J.allFinite();
     }
     if (s.m > 0) {
+      const int n = static_cast<int>(s.kept.size());
       if (hessian == HessianApproximation::kExact) {
         Eigen::Matrix3d Hp;
-        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.y.data(), &Hp);
+        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n, s.y.data(), &Hp);
         s.Hl.topLeftCorner<3, 3>() += Hp;
       } else {
-        ocp.rowJacobian(k, s.w, s.c.data(), s.C);
+        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n);
       }
       finite = finite && s.c.head(s.m).allFinite() && allFinite(s.C.data(), s.m * kNw);
       if (reset_ && finite) resetSlacks(s, s.c, s.s);
@@ -366,7 +369,7 @@ bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
   eachStage([&](int k) {
     Stage& s = st_[k];
     if (s.m > 0) {
-      ocp.rowValues(k, s.w_t, s.c_t.data());
+      ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
       if (reset_ && s.c_t.head(s.m).allFinite()) resetSlacks(s, s.c_t, s.s_t);
       s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
     }

@@ -34,6 +34,13 @@ struct Stage {
   State lambda = State::Zero();                                    // dynamics into stage k
   int m = 0;                                                       // rows
   int pos_rows = 0;  // rows from this one on act on the position w[0..2] alone
+  // The obstacles whose rows the stage carries (rows obstacle_row, obstacle_row + 1, …, in this
+  // order), and with Iterate::setScreen those left out, each with a lower bound on the distance
+  // from p0 (the position where they were screened) to its bound.
+  int obstacle_row = 0;
+  std::vector<int> kept, left;
+  std::vector<double> left_distance;
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
   Eigen::VectorXd c, rl, ru, s, y, vl, vu;
   std::vector<char> row_lo, row_hi;
   RowJacobian C;
@@ -68,8 +75,14 @@ class Iterate {
   /// same, bit for bit. The pool outlives the iterate's use of it.
   void setPool(StagePool* pool) { pool_ = pool; }
   /// With the reset, evaluate() and trial() move the slack of a one-sided row to the row's value
-  /// where that lowers |c − s| and the barrier term both (SlackReset; off until set).
+  /// where that lowers |c − s| and the barrier term both (RiccatiOptions::slack_reset; off until
+  /// set).
   void setSlackReset(bool on) { reset_ = on; }
+  /// With a radius R > 0, initialise() leaves out each obstacle row whose distance to its bound
+  /// is more than R (by the lower bound (c − lb)/‖∇c‖, which holds for the convex c), and
+  /// admitRows() puts rows back before a step can take the position within R/2 of them; 0
+  /// (the default): every row.
+  void setScreen(double radius) { screen_ = radius; }
   /// The starting point from `start` (flat layout): x_0 = x̂ (or the start's own x_0 with
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
   void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
@@ -78,6 +91,13 @@ class Iterate {
   /// largest α ≤ 1 that keeps w a fraction 0.99 inside its bounds — and sets the rows' slacks
   /// from their new values as initialise() does (pushed `push` inside). Returns α.
   double predict(const StageOcp& ocp, const std::vector<RiccatiStep>& step, int n, double push);
+  /// Puts back the rows left out (setScreen) that the step to w + αΔw could bring within
+  /// `margin`·R of their bounds (α = 0: the point as it is): their slacks from their values
+  /// pushed `push` inside, multipliers centred on μ. Returns how many.
+  int admitRows(const StageOcp& ocp, double alpha, const std::vector<RiccatiStage>& kkt, double mu,
+                double push, double margin);
+  /// Rows left out at the moment, over the stages.
+  int rowsLeftOut() const;
   /// Values, gradients, Jacobians and (per `hessian`) second derivatives at the iterate.
   /// False when a value is not finite.
   bool evaluate(const StageOcp& ocp, HessianApproximation hessian);
@@ -160,6 +180,7 @@ class Iterate {
   int rows_ = -1;
   StagePool* pool_ = nullptr;
   bool reset_ = false;
+  double screen_ = 0.0;
 };
 
 }  // namespace quadnav::riccati

@@ -50,8 +50,37 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
     }
     s.m = ocp.rows(k);
     s.pos_rows = k >= 1 ? ocp.positionRowOffset(k) : s.m;
+    s.obstacle_row = ocp.obstacleRowOffset(k);
+    s.p0 = s.w.head<3>();
+    s.kept.clear();
+    s.left.clear();
+    s.left_distance.clear();
     ocp.rowBounds(k, s.rl.data(), s.ru.data());
-    ocp.rowValues(k, s.w, s.c.data());
+    const int n_obstacles = s.m - s.obstacle_row;
+    if (screen_ > 0.0 && n_obstacles > 0) {
+      // Every row at the start, then the near ones moved up over the far (in place: kept rows
+      // only move up).
+      ocp.rowJacobian(k, s.w, s.c.data(), s.C);
+      for (int j = 0; j < n_obstacles; ++j) {
+        const int r = s.obstacle_row + j;
+        const double gradient = s.C.row(r).head<3>().norm();
+        const double excess = s.c[r] - s.rl[r];
+        if (excess > screen_ * gradient) {  // (NaN: kept)
+          s.left.push_back(j);
+          s.left_distance.push_back(excess / gradient);
+          continue;
+        }
+        const int to = s.obstacle_row + static_cast<int>(s.kept.size());
+        s.rl[to] = s.rl[r];
+        s.ru[to] = s.ru[r];
+        s.c[to] = s.c[r];
+        s.kept.push_back(j);
+      }
+      s.m = s.obstacle_row + static_cast<int>(s.kept.size());
+    } else {
+      for (int j = 0; j < n_obstacles; ++j) s.kept.push_back(j);
+      ocp.rowValues(k, s.w, s.c.data());
+    }
     for (int i = 0; i < s.m; ++i) {
       s.row_lo[i] = bounded(s.rl[i]);
       s.row_hi[i] = bounded(s.ru[i]);
@@ -65,8 +94,10 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
       if (k < N) s.y[0] = start.lambda[flat_rows * k + kNx];
       if (k >= 1) {
         const int off = ocp.positionRowOffset(k);
-        for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
-          s.y[off + j] = start.lambda[flat_rows * (k - 1) + kNx + 1 + j];
+        const int block = flat_rows * (k - 1) + kNx + 1;
+        for (int j = 0; j < StageOcp::kBoxRows; ++j) s.y[off + j] = start.lambda[block + j];
+        for (std::size_t i = 0; i < s.kept.size(); ++i)
+          s.y[s.obstacle_row + i] = start.lambda[block + StageOcp::kBoxRows + s.kept[i]];
       }
     }
     for (int i = 0; i < kNw; ++i) {
@@ -79,8 +110,12 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
                              : mu / du;
     }
     for (int i = 0; i < s.m; ++i) {
-      s.vl[i] = !s.row_lo[i] ? 0.0 : duals ? std::max(-s.y[i], push) : mu / (s.s[i] - s.rl[i]);
-      s.vu[i] = !s.row_hi[i] ? 0.0 : duals ? std::max(s.y[i], push) : mu / (s.ru[i] - s.s[i]);
+      // With rows left out, a row the start has no multiplier for (left out of the solve it
+      // comes from) starts centred.
+      const bool from_start = duals && !(screen_ > 0.0 && i >= s.obstacle_row && s.y[i] == 0.0);
+      s.vl[i] = !s.row_lo[i] ? 0.0 : from_start ? std::max(-s.y[i], push) : mu / (s.s[i] - s.rl[i]);
+      s.vu[i] = !s.row_hi[i] ? 0.0 : from_start ? std::max(s.y[i], push) : mu / (s.ru[i] - s.s[i]);
+      if (duals && !from_start) s.y[i] = s.vu[i] - s.vl[i];
     }
   }
 }
@@ -103,11 +138,60 @@ double Iterate::predict(const StageOcp& ocp, const std::vector<RiccatiStep>& ste
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) s.w[i] += alpha * step[k].dw[i];
     if (k >= 1) s.lambda += alpha * step[k].lambda;
-    ocp.rowValues(k, s.w, s.c.data());
+    ocp.rowValues(k, s.w, s.c.data(), s.kept.data(), static_cast<int>(s.kept.size()));
     for (int i = 0; i < s.m; ++i)
       s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
   }
   return alpha;
+}
+
+int Iterate::admitRows(const StageOcp& ocp, double alpha, const std::vector<RiccatiStage>& kkt,
+                       double mu, double push, double margin) {
+  if (screen_ <= 0.0) return 0;
+  int admitted = 0;
+  for (int k = 1; k <= N_; ++k) {
+    Stage& s = st_[k];
+    if (s.left.empty()) continue;
+    // The segment from p to p + αΔp stays in the ball about p0 through its farther end.
+    const Eigen::Vector3d p = s.w.head<3>();
+    const double reach =
+        std::max((p - s.p0).norm(),
+                 alpha == 0.0 ? 0.0 : (p + alpha * kkt[k].dw.head<3>() - s.p0).norm()) +
+        margin * screen_;
+    for (std::size_t a = 0; a < s.left.size();) {
+      if (s.left_distance[a] > reach) {
+        ++a;
+        continue;
+      }
+      const ObstacleConstraint& o = ocp.obstacleConstraints()[s.left[a]];
+      const ObstacleEvaluation e = o.evaluate(p);
+      const int i = s.m++;
+      s.kept.push_back(s.left[a]);
+      s.left[a] = s.left.back();
+      s.left.pop_back();
+      s.left_distance[a] = s.left_distance.back();
+      s.left_distance.pop_back();
+      s.rl[i] = o.lowerBound();
+      s.ru[i] = StageOcp::infinity();
+      s.row_lo[i] = 1;
+      s.row_hi[i] = 0;
+      s.c[i] = e.value;
+      s.C.row(i).setZero();
+      s.C.row(i).head<3>() = e.gradient.transpose();
+      s.s[i] = pushInside(e.value, s.rl[i], s.ru[i], true, false, push);
+      s.vl[i] = mu / (s.s[i] - s.rl[i]);
+      s.vu[i] = 0.0;
+      s.y[i] = -s.vl[i];
+      ++admitted;
+    }
+  }
+  return admitted;
+}
+
+int Iterate::rowsLeftOut() const {
+  int n = 0;
+  for (int k = 0; k <= N_; ++k) n += static_cast<int>(st_[k].left.size());
+  return n;
 }
 
 PrimalDual Iterate::flat(const StageOcp& ocp) const {
@@ -119,7 +203,7 @@ PrimalDual Iterate::flat(const StageOcp& ocp) const {
   out.z.resize(n);
   out.lower_multipliers.setZero(n);
   out.upper_multipliers.setZero(n);
-  out.lambda.resize(flat_rows * N);
+  out.lambda.setZero(flat_rows * N);  // (rows left out: multiplier 0)
   for (int k = 0; k <= N; ++k) {
     const Stage& s = st_[k];
     const int len = k < N ? kNw : kNx;
@@ -132,8 +216,10 @@ PrimalDual Iterate::flat(const StageOcp& ocp) const {
     }
     if (k >= 1) {
       const int off = ocp.positionRowOffset(k);
-      for (int j = 0; j < StageOcp::kBoxRows + M; ++j)
-        out.lambda[flat_rows * (k - 1) + kNx + 1 + j] = s.y[off + j];
+      const int block = flat_rows * (k - 1) + kNx + 1;
+      for (int j = 0; j < StageOcp::kBoxRows; ++j) out.lambda[block + j] = s.y[off + j];
+      for (std::size_t i = 0; i < s.kept.size(); ++i)
+        out.lambda[block + StageOcp::kBoxRows + s.kept[i]] = s.y[s.obstacle_row + i];
     }
   }
   return out;

@@ -123,7 +123,7 @@ bool Iterate::merit(const StageOcp& ocp, double alpha, const std::vector<QpStage
     f += ocp.cost(k, s.w_t);
     if (k < N_) theta += (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
     if (s.m > 0) {
-      ocp.rowValues(k, s.w_t, s.c_t.data());
+      ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
       theta += rowViolation(s, s.c_t);
     }
   }

@@ -34,6 +34,7 @@ constexpr double kDeltaIncFirst = 100;  // perturb_inc_fact_first
 constexpr double kDeltaInc = 8;         // perturb_inc_fact
 constexpr double kDeltaDec = 1.0 / 3;   // perturb_dec_fact
 constexpr double kRefineBelowMu = 1e-6;
+constexpr double kScreenPoint = 0.5, kScreenStep = 0.25;  // of the screen radius
 constexpr int kMaxThreads = 64;
 
 struct FilterEntry {
@@ -79,18 +80,19 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   if (key == "warm_bound_push") return number(o.warm_bound_push);
   if (key == "warm_max_infeasibility") return number(o.warm_max_infeasibility);
   if (key == "predictor_radius") return number(o.predictor_radius);
+  if (key == "screen_radius") return number(o.screen_radius);
   if (key == "warm_predictor") {
     if (kv.value != "on" && kv.value != "off")
       throw std::invalid_argument(flag + " warm_predictor=" + kv.value + ": must be on or off");
     o.warm_predictor = kv.value == "on";
     return;
   }
-  if (key == "slack_reset") {
+  if (key == "slack_reset" || key == "screen") {
     if (kv.value != "loop" && kv.value != "on" && kv.value != "off")
-      throw std::invalid_argument(flag + " slack_reset=" + kv.value + ": must be loop, on or off");
-    o.slack_reset = kv.value == "on"    ? SlackReset::kOn
-                    : kv.value == "off" ? SlackReset::kOff
-                                        : SlackReset::kInLoop;
+      throw std::invalid_argument(flag + " " + key + "=" + kv.value + ": must be loop, on or off");
+    (key == "screen" ? o.screen : o.slack_reset) = kv.value == "on"    ? Scope::kOn
+                                                   : kv.value == "off" ? Scope::kOff
+                                                                       : Scope::kInLoop;
     return;
   }
   if (key == "mu_strategy") {
@@ -118,7 +120,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
       "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
       "bound_push, warm_bound_push, warm_max_infeasibility, warm_predictor, predictor_radius, "
-      "slack_reset, mu_strategy, "
+      "screen, screen_radius, slack_reset, mu_strategy, "
       "threads)");
 }
 
@@ -175,9 +177,12 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   double mu = warm ? std::max(o.warm_mu_init, start.barrier) : o.mu_init;
   stats_.initial_mu = mu;
   const double mu_min = o.tol / 10.0;
-  const bool reset = o.slack_reset == SlackReset::kOn ||
-                     (o.slack_reset == SlackReset::kInLoop && request.steps_follow);
+  const bool reset =
+      o.slack_reset == Scope::kOn || (o.slack_reset == Scope::kInLoop && request.steps_follow);
   it.setSlackReset(reset);
+  const bool screen =
+      o.screen == Scope::kOn || (o.screen == Scope::kInLoop && request.steps_follow);
+  it.setScreen(screen ? o.screen_radius : 0.0);
   const bool probe_cold = o.mu_strategy == MuStrategy::kProbing ||
                           (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
   bool probing = !warm && probe_cold;
@@ -195,6 +200,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   const bool predict = can_predict && departure <= o.predictor_radius;
   if (predict) riccatiSensitivity(ws.kkt, prev_N, 1, n_pred, dx, ws.prediction);
   it.initialise(ocp, start, warm, warm ? o.warm_bound_push : o.bound_push, mu);
+  stats_.rows_left_out = it.rowsLeftOut();
   if (predict) {
     const double alpha = it.predict(ocp, ws.prediction, n_pred, o.warm_bound_push);
     stats_.predicted = true;
@@ -242,9 +248,20 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     stats_.initial_mu = mu;
     probing = probe_cold;
     it.initialise(ocp, PrimalDual{start.z, {}, {}, {}}, false, o.bound_push, mu);
+    stats_.rows_left_out = it.rowsLeftOut();
     if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
   }
 
+  // Rows left out come back at the accepted points that are within kScreenPoint·R of them
+  // (taken into the next step), and before a step that could come within kScreenStep·R (the
+  // step computed again with them).
+  auto admitNear = [&] {
+    if (const int n = it.admitRows(ocp, 0.0, ws.kkt, mu, o.bound_push, kScreenPoint); n > 0) {
+      stats_.rows_admitted += n;
+      ws.filter.clear();
+      if (debug) log::debug("riccati: " + std::to_string(n) + " rows put back at the new point");
+    }
+  };
   ws.filter.clear();
   double theta, phi;
   it.measures(mu, theta, phi);
@@ -255,7 +272,8 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   int acceptable_count = 0;
   if (debug)
     log::debug("riccati: N = " + std::to_string(N) + ", " + (warm ? "warm" : "cold") +
-               " start, mu = " + std::to_string(mu) + (reset ? ", slack reset" : "") +
+               " start, mu = " + std::to_string(mu) + (reset ? ", slack reset" : "") + ", " +
+               std::to_string(stats_.rows_left_out) + " rows left out" +
                "\n iter    objective    inf_pr   inf_du lg(mu) lg(rg) alpha_du alpha_pr ls");
   double alpha_pr = 0.0, alpha_du = 0.0, delta = 0.0;
   int ls = 0;
@@ -288,66 +306,75 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     }
     if (mu_changed) ws.filter.clear();
 
-    // Newton step with inertia correction: regularise until every stage's R̄ is positive
-    // definite.
-    it.condense(mu, ws.kkt);
-    const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
-    delta = 0.0;
-    int bad = riccatiSolve(ws.kkt, N, dx0, 0.0, &ws.pool);
-    if (bad >= 0) {
-      delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
-      for (;;) {
-        ++stats_.inertia_corrections;
-        bad = riccatiSolve(ws.kkt, N, dx0, delta, &ws.pool);
-        if (bad < 0) break;
-        delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
-        if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");
-      }
-      delta_last = delta;
-    }
-    factorised = true;
-    // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
-    // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
-    // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is
-    // interpolated from the two. Not where the Hessian needed regularising: there the steps are
-    // poor: probing there too took the flyover's solve to 66 iterations against 43.
-    if (probing && delta == 0.0 && mu > mu_min) {
-      for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
-      it.condenseGradient(0.0, ws.kkt);
-      riccatiResolve(ws.kkt, N, dx0);
-      it.recoverStep(0.0, ws.kkt);
-      const double mu_avg = it.meanComplementarity(0.0, 0.0, ws.kkt);
-      const double mu_aff =
-          it.meanComplementarity(it.maxPrimalStep(1.0, ws.kkt), it.maxDualStep(1.0), ws.kkt);
-      const double probed =
-          mu_avg > 0.0 ? std::max(mu_min, mu_avg * std::pow(mu_aff / mu_avg, 3)) : mu;
-      const double f = probed / mu;  // of the way from the affine step to the monotone μ's
-      for (int k = 0; k <= N; ++k) {
-        RiccatiStage& q = ws.kkt[k];
-        if (f < 1.0) {
-          q.dw += f * (ws.step_at_mu[k].dw - q.dw);
-          q.lambda += f * (ws.step_at_mu[k].lambda - q.lambda);
-        } else {
-          q.dw = ws.step_at_mu[k].dw;
-          q.lambda = ws.step_at_mu[k].lambda;
+    // The Newton step, computed again when rows left out are put back for it.
+    double tau = 0.0, alpha_max = 0.0;
+    for (;;) {
+      // Newton step with inertia correction: regularise until every stage's R̄ is positive
+      // definite.
+      it.condense(mu, ws.kkt);
+      const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
+      delta = 0.0;
+      int bad = riccatiSolve(ws.kkt, N, dx0, 0.0, &ws.pool);
+      if (bad >= 0) {
+        delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
+        for (;;) {
+          ++stats_.inertia_corrections;
+          bad = riccatiSolve(ws.kkt, N, dx0, delta, &ws.pool);
+          if (bad < 0) break;
+          delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
+          if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");
         }
+        delta_last = delta;
       }
-      if (f < 1.0) {
-        mu = probed;
-        ws.filter.clear();
-        ++stats_.probing_steps;
+      factorised = true;
+      // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
+      // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
+      // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is
+      // interpolated from the two. Not where the Hessian needed regularising: there the steps are
+      // poor: probing there too took the flyover's solve to 66 iterations against 43.
+      if (probing && delta == 0.0 && mu > mu_min) {
+        for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
+        it.condenseGradient(0.0, ws.kkt);
+        riccatiResolve(ws.kkt, N, dx0);
+        it.recoverStep(0.0, ws.kkt);
+        const double mu_avg = it.meanComplementarity(0.0, 0.0, ws.kkt);
+        const double mu_aff =
+            it.meanComplementarity(it.maxPrimalStep(1.0, ws.kkt), it.maxDualStep(1.0), ws.kkt);
+        const double probed =
+            mu_avg > 0.0 ? std::max(mu_min, mu_avg * std::pow(mu_aff / mu_avg, 3)) : mu;
+        const double f = probed / mu;  // of the way from the affine step to the monotone μ's
+        for (int k = 0; k <= N; ++k) {
+          RiccatiStage& q = ws.kkt[k];
+          if (f < 1.0) {
+            q.dw += f * (ws.step_at_mu[k].dw - q.dw);
+            q.lambda += f * (ws.step_at_mu[k].lambda - q.lambda);
+          } else {
+            q.dw = ws.step_at_mu[k].dw;
+            q.lambda = ws.step_at_mu[k].lambda;
+          }
+        }
+        if (f < 1.0) {
+          mu = probed;
+          ws.filter.clear();
+          ++stats_.probing_steps;
+        }
+        if (mu < kRefineBelowMu) it.condenseGradient(mu, ws.kkt);  // the refinement's residual
       }
-      if (mu < kRefineBelowMu) it.condenseGradient(mu, ws.kkt);  // the refinement's residual
+      // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
+      // one step of iterative refinement there, as IPOPT refines its steps. (At the default
+      // tolerances μ stays above this and the refinement changes nothing measurable.)
+      if (mu < kRefineBelowMu) riccatiRefine(ws.kkt, ws.residual, N, dx0, delta);
+      it.recoverStep(mu, ws.kkt);
+      tau = std::max(0.99, 1.0 - mu);
+      alpha_max = it.maxPrimalStep(tau, ws.kkt);
+      const int admitted = it.admitRows(ocp, alpha_max, ws.kkt, mu, o.bound_push, kScreenStep);
+      if (admitted == 0) break;
+      stats_.rows_admitted += admitted;
+      ws.filter.clear();
+      if (debug)
+        log::debug("riccati: " + std::to_string(admitted) + " rows put back before the step");
     }
-    // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
-    // one step of iterative refinement there, as IPOPT refines its steps. (At the default
-    // tolerances μ stays above this and the refinement changes nothing measurable.)
-    if (mu < kRefineBelowMu) riccatiRefine(ws.kkt, ws.residual, N, dx0, delta);
-    it.recoverStep(mu, ws.kkt);
-
     // Filter line search (IPOPT's, without second-order corrections or restoration).
-    const double tau = std::max(0.99, 1.0 - mu);
-    const double alpha_max = it.maxPrimalStep(tau, ws.kkt);
     alpha_du = it.maxDualStep(tau);
     it.measures(mu, theta, phi);
     phi += it.objective(ocp);
@@ -390,6 +417,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       // primal-dual error of the barrier problem; otherwise give up on this point.
       ws.backup = it;
       it.accept(alpha_max, alpha_du, mu, ws.kkt);
+      admitNear();
       const bool better =
           it.evaluate(ocp, o.hessian) && it.errors(mu).scaledMu <= (1.0 - 1e-4) * e.scaledMu;
       if (!better) {
@@ -404,6 +432,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     }
     alpha_pr = alpha;
     it.accept(alpha, alpha_du, mu, ws.kkt);
+    admitNear();
     if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
   }
 }

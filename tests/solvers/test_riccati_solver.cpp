@@ -144,8 +144,11 @@ TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
   MultipleShootingProblem p(c, OcpOptions{});
   p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
   const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
-  RiccatiOptions loop_reset, on, off;  // μ by the monotone rule in all of them
-  for (RiccatiOptions* o : {&loop_reset, &on, &off}) setRiccatiOption(*o, "mu_strategy=monotone");
+  RiccatiOptions loop_reset, on, off;  // μ by the monotone rule and every row in all of them
+  for (RiccatiOptions* o : {&loop_reset, &on, &off}) {
+    setRiccatiOption(*o, "mu_strategy=monotone");
+    setRiccatiOption(*o, "screen=off");
+  }
   setRiccatiOption(on, "slack_reset=on");
   setRiccatiOption(off, "slack_reset=off");
   RiccatiSolver loop(loop_reset), with(on), without(off);
@@ -161,6 +164,73 @@ TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
   EXPECT_EQ(in_loop.iterations, a.iterations);
   EXPECT_LT(a.iterations, b.iterations);
   EXPECT_LT(a.max_constraint_violation, 1e-3);
+}
+
+// By default (screen=loop) far obstacle rows are left out in solves that control steps follow
+// and kept in a solve alone, bit for bit as `on` and `off`.
+TEST(RiccatiSolver, LeavingFarRowsOutIsTheClosedLoopsByDefault) {
+  const Course c = bundledCourse("maze");
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  RiccatiOptions on, off;
+  setRiccatiOption(on, "screen=on");
+  setRiccatiOption(off, "screen=off");
+  RiccatiSolver loop{RiccatiOptions{}}, with(on), without(off);
+  const SolveResult alone = loop.solveOcp(p, cold, SolveRequest{200, false, false});
+  EXPECT_EQ(loop.statistics().rows_left_out, 0);
+  const SolveResult in_loop = loop.solveOcp(p, cold, SolveRequest{200, false, true});
+  EXPECT_GT(loop.statistics().rows_left_out, 0);
+  const SolveResult a = with.solveOcp(p, cold, SolveRequest{200, false, true});
+  const SolveResult b = without.solveOcp(p, cold, SolveRequest{200, false, false});
+  ASSERT_TRUE(a.converged()) << a.solver_status;
+  EXPECT_EQ(in_loop.solution.z, a.solution.z);
+  EXPECT_EQ(alone.solution.z, b.solution.z);
+  EXPECT_EQ(alone.iterations, b.iterations);
+}
+
+// The maze's stages carry 27 obstacle rows each, a few of them within a metre of the plan. Left
+// out, the solve still ends at the whole problem's optimum: at tight tolerances the objective of
+// the solve with every row, and every row satisfied, those left out included.
+TEST(RiccatiSolver, LeavingFarRowsOutReachesTheWholeProblemsOptimum) {
+  const Course c = bundledCourse("maze");
+  const Trajectory g = astarGuess(c);
+  RiccatiOptions screened = tight(), every = tight();
+  setRiccatiOption(screened, "screen=on");
+  setRiccatiOption(every, "screen=off");
+  RiccatiSolver a(screened), b(every);
+  const OpenLoopSolution sa = solveOpenLoop(c, OcpOptions{}, g, a, 1000);
+  ASSERT_EQ(sa.result.status, SolveStatus::kSuccess) << sa.result.solver_status;
+  EXPECT_GT(a.statistics().rows_left_out, 2000);  // of 120 × 27
+  EXPECT_LT(sa.result.max_constraint_violation, 1e-8);
+  const OpenLoopSolution sb = solveOpenLoop(c, OcpOptions{}, g, b, 1000);
+  ASSERT_EQ(sb.result.status, SolveStatus::kSuccess) << sb.result.solver_status;
+  EXPECT_EQ(b.statistics().rows_left_out, 0);
+  EXPECT_NEAR(sa.result.objective, sb.result.objective, 1e-4 * sb.result.objective);
+}
+
+// With a small radius the solve's steps carry the positions past rows left out at the start:
+// they are put back before a step can reach them, and the plan clears every obstacle when
+// re-simulated densely. A warm solve from it (rows that were left out have multiplier 0 there)
+// converges as well.
+TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
+  const Course c = bundledCourse("maze");
+  RiccatiOptions o;
+  setRiccatiOption(o, "screen=on");
+  setRiccatiOption(o, "screen_radius=0.2");
+  RiccatiSolver solver(o);
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_GT(solver.statistics().rows_admitted, 0);
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
+  EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree();
+
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  const SolveResult warm = solver.solveOcp(p, s.result.solution, SolveRequest{20, true, true});
+  ASSERT_TRUE(warm.converged()) << warm.solver_status;
+  EXPECT_LE(warm.iterations, 5);
 }
 
 // At tight tolerances both solvers reach the same optimum (rotated, where they stop in
@@ -385,11 +455,20 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   EXPECT_NE(message("threads=0").find("threads=0: must be a number > 0"), std::string::npos);
   EXPECT_NE(message("threads=65").find("at most 64 threads"), std::string::npos);
   setRiccatiOption(o, "slack_reset=on");
-  EXPECT_EQ(o.slack_reset, SlackReset::kOn);
+  EXPECT_EQ(o.slack_reset, Scope::kOn);
   setRiccatiOption(o, "slack_reset=off");
-  EXPECT_EQ(o.slack_reset, SlackReset::kOff);
+  EXPECT_EQ(o.slack_reset, Scope::kOff);
   setRiccatiOption(o, "slack_reset=loop");
-  EXPECT_EQ(o.slack_reset, SlackReset::kInLoop);
+  EXPECT_EQ(o.slack_reset, Scope::kInLoop);
+  setRiccatiOption(o, "screen=on");
+  EXPECT_EQ(o.screen, Scope::kOn);
+  setRiccatiOption(o, "screen=off");
+  EXPECT_EQ(o.screen, Scope::kOff);
+  setRiccatiOption(o, "screen_radius=0.5");
+  EXPECT_EQ(o.screen_radius, 0.5);
+  EXPECT_NE(message("screen=1").find("screen=1: must be loop, on or off"), std::string::npos);
+  EXPECT_NE(message("screen_radius=0").find("screen_radius=0: must be a number > 0"),
+            std::string::npos);
   setRiccatiOption(o, "warm_max_infeasibility=0.5");
   EXPECT_EQ(o.warm_max_infeasibility, 0.5);
   setRiccatiOption(o, "mu_strategy=probing");

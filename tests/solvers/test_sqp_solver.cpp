@@ -376,6 +376,7 @@ TEST(RtiSolver, TheWarmUpIsTimedAndChangesNoResult) {
   RiccatiOptions first;  // the full solve the same with steps to follow or without
   setRiccatiOption(first, "slack_reset=on");
   setRiccatiOption(first, "mu_strategy=probing");
+  setRiccatiOption(first, "screen=on");
   RtiSolver warmed(on, first), unwarmed(off, first), single(on, first);
   const SolveResult a = warmed.solveOcp(problem, cold, SolveRequest{200, false, true});
   const SolveResult b = unwarmed.solveOcp(problem, cold, SolveRequest{200, false, true});

@@ -98,6 +98,14 @@ class StageOcp {
   /// also Hp = Σ_i y_i ∇²c_{k,i} (rowHessian) from the same obstacle evaluations.
   void rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J,
                    const double* y = nullptr, Eigen::Matrix3d* Hp = nullptr) const;
+  /// The same two for some of the obstacle rows: the stage's first obstacleRowOffset(k) rows
+  /// (thrust, box), then the rows of the `n` obstacles listed (indices into
+  /// obstacleConstraints()), in the list's order; `y` in the same order.
+  void rowValues(int k, const StageVector& w, double* c, const int* obstacles, int n) const;
+  void rowJacobian(int k, const StageVector& w, double* c, RowJacobian& J, const int* obstacles,
+                   int n, const double* y = nullptr, Eigen::Matrix3d* Hp = nullptr) const;
+  /// Index of stage k's first obstacle row.
+  int obstacleRowOffset(int k) const { return k >= 1 ? positionRowOffset(k) + kBoxRows : rows(k); }
   /// Σ_i y_i ∇²c_{k,i}(w_k), which acts on the position only (obstacle rows).
   Eigen::Matrix3d rowHessian(int k, const StageVector& w, const double* y) const;
 
@@ -117,6 +125,10 @@ class StageOcp {
   Eigen::Matrix3d box_R_;
   Eigen::Vector3d box_c_, box_half_;
   std::vector<ObstacleConstraint> obstacles_;
+  std::vector<int> all_obstacles_;  // 0, 1, …: the full rows as a list
+
+  // Box rows, then the rows of the obstacles listed.
+  void positionRowValues(const Eigen::Vector3d& p, double* c, const int* obstacles, int n) const;
   VehicleLimits limits_;
 
   int N_ = 0;

@@ -87,7 +87,7 @@ struct SolveRequest {
   bool warm_start = false;  ///< start from the given duals as well as the primal point
   /// Control steps follow that start from this solve (the closed loop): a solver may make
   /// ready for them after its result is known (RTI's warm-up) and take its closed-loop
-  /// settings (the Riccati solver's slack reset; docs/ocp.md).
+  /// settings (the Riccati solver's slack reset and rows left out; docs/ocp.md).
   bool steps_follow = false;
   /// The start is the previous solve's result shifted by one stage, x_0 the new measurement
   /// (Nmpc's warm steps): a solver may move it along that solve's sensitivity to x_0.

@@ -16,13 +16,12 @@ enum class HessianApproximation {
                  ///< the dynamics or the obstacle rows
 };
 
-/// When the solver moves a one-sided row's slack to the row's value c (docs/ocp.md): where c
-/// satisfies the row by more than the slack says, which lowers both the infeasibility and the
-/// barrier term.
-enum class SlackReset {
+/// Which solves an option acts in: none, all, or those that control steps follow
+/// (SolveRequest::steps_follow), not the open-loop solve alone.
+enum class Scope {
   kOff,
   kOn,
-  kInLoop,  ///< in solves that control steps follow (SolveRequest::steps_follow), not alone
+  kInLoop,
 };
 
 /// How a cold solve lowers the barrier parameter μ (docs/ocp.md). Warm solves keep the monotone
@@ -57,7 +56,17 @@ struct RiccatiOptions {
   /// The predictor only where max |x̂ − x_1| (the state's units: m, rad, m/s, rad/s) is at
   /// most this; a larger departure starts from the shifted point as it is.
   double predictor_radius = 0.03;
-  SlackReset slack_reset = SlackReset::kInLoop;  ///< `slack_reset=loop|on|off`
+  /// Whether obstacle rows far from their bounds are left out of a solve (docs/ocp.md): those
+  /// farther than screen_radius at the start (by (c − lb)/‖∇c‖, a lower bound on the distance),
+  /// each put back once the position comes within half of that or a step could bring it within
+  /// a quarter (`screen=loop|on|off`; in the loop only by default: the rows left out change a cold
+  /// solve's central path, and with it which local optimum it reaches).
+  Scope screen = Scope::kInLoop;
+  double screen_radius = 1.0;  ///< [m] (`screen_radius=R`)
+  /// Where the solver moves a one-sided row's slack to the row's value c (docs/ocp.md): where
+  /// c satisfies the row by more than the slack says, which lowers both the infeasibility and
+  /// the barrier term (`slack_reset=loop|on|off`).
+  Scope slack_reset = Scope::kInLoop;
   MuStrategy mu_strategy = MuStrategy::kInLoop;  ///< `mu_strategy=loop|probing|monotone`
   /// Threads (1–64) of the loops over the stages: derivatives, trials, condensing, errors; the
   /// Riccati sweeps relay from thread to thread. Results do not depend on it, bit for bit.
@@ -78,6 +87,8 @@ struct RiccatiStatistics {
   double final_mu = 0.0;
   int probing_steps = 0;   ///< iterations whose μ Mehrotra's probing lowered
   bool predicted = false;  ///< whether the solve started from the predicted warm start
+  int rows_left_out = 0;   ///< obstacle rows left out at the start (RiccatiOptions::screen)
+  int rows_admitted = 0;   ///< of them, put back during the solve
 };
 
 class RiccatiSolver : public OcpSolver {
