@@ -67,10 +67,9 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
     // warm step take fresh heap pages (19-28 page faults, 10-15 µs each on these machines).
     previous_ = {};
     req.warm_start = opt_.warm_start;
+    // (Continuing an unfinished solve too: with twice the warm cap, the steps after a capped
+    // cold solve were the longest of the dense courses' flights.)
     req.max_iterations = opt_.warm_max_iterations;
-    // Continuing an unfinished solve: it gets the budget of a warm solve and its cold retry,
-    // and is not restarted cold (a cold solve within the warm cap would start it over).
-    if (!previous_converged_ && opt_.cold_retry) req.max_iterations *= 2;
   } else {
     if (!guess) throw std::invalid_argument("Nmpc::solve: a cold solve needs an initial guess");
     start.z = problem_.pack(*guess);
@@ -94,8 +93,8 @@ NmpcStep Nmpc::solveStep(int j, const State& x, const Params& theta, const Traje
   const bool stalled = !step.result.restarted_cold && !on_its_way &&
                        (previous_converged_ || step.result.status == SolveStatus::kFailure ||
                         step.result.status == SolveStatus::kInfeasible);
-  // A continuing solve that failed is retried within what is left of its budget, so that no
-  // step takes more than the budget of a warm solve and its retry.
+  // A continuing solve that failed is retried within what is left of its cap, so that no step
+  // takes more than a warm solve and its retry.
   const int retry_budget =
       previous_converged_ ? req.max_iterations : req.max_iterations - step.result.iterations;
   if (step.warm && opt_.cold_retry && !step.result.converged() && stalled && retry_budget > 0) {

@@ -92,7 +92,7 @@ TEST(Nmpc, NominalShrinkingHorizonLoopReachesTheTarget) {
 }
 
 // A cold solve stopped at its cap is continued by the next step, warm, from its barrier
-// parameter, with the budget of a warm solve and its retry, and not started over cold.
+// parameter, within the warm cap, and not started over cold.
 TEST(Nmpc, AWarmStepContinuesACappedColdSolveInsteadOfRestartingIt) {
   const Course c = bundledCourse("narrow10");
   RiccatiSolver solver;
@@ -106,8 +106,7 @@ TEST(Nmpc, AWarmStepContinuesACappedColdSolveInsteadOfRestartingIt) {
   EXPECT_TRUE(next.warm);
   EXPECT_FALSE(next.retried);
   EXPECT_EQ(solver.statistics().initial_mu, first.result.solution.barrier);
-  EXPECT_GT(next.result.iterations, opt.warm_max_iterations);  // more than a warm cap's work
-  EXPECT_LE(next.result.iterations, 2 * opt.warm_max_iterations);
+  EXPECT_LE(next.result.iterations, opt.warm_max_iterations);
 }
 
 }  // namespace

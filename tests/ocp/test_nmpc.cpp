@@ -81,15 +81,15 @@ TEST(Nmpc, ARecedingHorizonShortOfTheWindowIsPulledAlongTheGuess) {
   EXPECT_FALSE(plain.references[1]);
 }
 
-// A warm solve that continues a capped one (budget 2 × 20) and fails after 30 iterations is
-// retried cold with the 10 that are left: no step exceeds the budget of a warm solve and its
-// retry. After a converged step, the retry of a failed warm solve gets the full warm cap.
+// A warm solve that continues a capped one (the warm cap, 20) and fails after 15 iterations is
+// retried cold with the 5 that are left: no step exceeds the warm cap. After a converged step,
+// the retry of a failed warm solve gets the full warm cap.
 TEST(Nmpc, AFailedContinuationIsRetriedWithinWhatIsLeftOfItsBudget) {
   const Course c = testing::bundledCourse("default");
   const Trajectory guess = testing::astarGuess(c);
   ScriptedSolver solver({{SolveStatus::kIterationCap, 45},
-                         {SolveStatus::kFailure, 30},
-                         {SolveStatus::kIterationCap, 10},
+                         {SolveStatus::kFailure, 15},
+                         {SolveStatus::kIterationCap, 5},
                          {SolveStatus::kSuccess, 12},
                          {SolveStatus::kFailure, 20},
                          {SolveStatus::kSuccess, 15}});
@@ -99,11 +99,11 @@ TEST(Nmpc, AFailedContinuationIsRetriedWithinWhatIsLeftOfItsBudget) {
   mpc.solve(0, x, th, &guess);
   const NmpcStep continued = mpc.solve(1, x, th);
   ASSERT_EQ(solver.requests.size(), 3u);
-  EXPECT_EQ(solver.requests[1].max_iterations, 40);
+  EXPECT_EQ(solver.requests[1].max_iterations, 20);
   EXPECT_TRUE(solver.requests[1].warm_start);
-  EXPECT_EQ(solver.requests[2].max_iterations, 10);
+  EXPECT_EQ(solver.requests[2].max_iterations, 5);
   EXPECT_FALSE(solver.requests[2].warm_start);
-  EXPECT_EQ(continued.result.iterations, 40);
+  EXPECT_EQ(continued.result.iterations, 20);
   mpc.solve(2, x, th);  // continues again (the retry was capped), converges
   mpc.solve(3, x, th);  // warm after a converged step: fails, retried with the warm cap
   ASSERT_EQ(solver.requests.size(), 6u);
@@ -138,8 +138,8 @@ TEST(Nmpc, AWarmSolveRestartedColdIsNotRetried) {
 }
 
 // A warm solve that stops at its cap within the constraint tolerance is not retried: its
-// iterate is applied, and the next step continues it with the budget of a warm solve and its
-// retry. With retry_min_violation = 0 it is retried.
+// iterate is applied, and the next step continues it within the warm cap. With
+// retry_min_violation = 0 it is retried.
 TEST(Nmpc, AWarmSolveCappedWithinTheConstraintToleranceIsNotRetried) {
   const Course c = testing::bundledCourse("default");
   const Trajectory guess = testing::astarGuess(c);
@@ -161,7 +161,7 @@ TEST(Nmpc, AWarmSolveCappedWithinTheConstraintToleranceIsNotRetried) {
       EXPECT_EQ(capped.result.status, SolveStatus::kIterationCap);
       ASSERT_EQ(solver.requests.size(), 3u);
       EXPECT_TRUE(solver.requests[2].warm_start);  // step 2 continues it
-      EXPECT_EQ(solver.requests[2].max_iterations, 40);
+      EXPECT_EQ(solver.requests[2].max_iterations, 20);
     } else {
       EXPECT_TRUE(capped.retried);
       ASSERT_EQ(solver.requests.size(), 4u);

@@ -26,8 +26,8 @@ struct NmpcOptions {
   /// When a warm-started solve fails, or does not converge from a converged previous solution,
   /// solve again cold from the same primal point (within the warm solve's cap); the step's time
   /// and iterations count both. A warm solve that continues an unfinished one (the previous
-  /// step stopped at its cap) has twice the warm cap instead and is retried only when it fails.
-  /// Off: every warm solve has the warm cap and no retry.
+  /// step stopped at its cap) is retried only when it fails, within what is left of its cap.
+  /// Off: no retry.
   bool cold_retry = true;
   /// A warm solve stopped at its cap is retried only when its iterate violates a constraint
   /// by more than this (the solvers' constraint tolerance): within it, the iterate is applied
