@@ -80,8 +80,8 @@ class Iterate {
   void setSlackReset(bool on) { reset_ = on; }
   /// With a radius R > 0, initialise() leaves out each obstacle row whose distance to its bound
   /// is more than R (by the lower bound (c − lb)/‖∇c‖, which holds for the convex c), and
-  /// admitRows() puts rows back before a step can take the position within R/2 of them; 0
-  /// (the default): every row.
+  /// admitRows() puts rows back that the position, or a step from it, could come near; 0 (the
+  /// default): every row.
   void setScreen(double radius) { screen_ = radius; }
   /// The starting point from `start` (flat layout): x_0 = x̂ (or the start's own x_0 with
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
