@@ -177,11 +177,14 @@ BENCHMARK(BM_ProblemEvaluation)
     ->Unit(benchmark::kMillisecond);
 
 // Time per iteration: 10 iterations from the straight-line guess, for each solver
-// (range(2): 0 IPOPT, 1 Riccati). The same problems, N intervals and K obstacles.
+// (range(2): 0 IPOPT, 1 Riccati, 2 Riccati with far rows left out, as in the closed loop). The
+// same problems, N intervals and K obstacles.
 void BM_SolverIteration(benchmark::State& state) {
   ProblemFixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   IpoptSolver ipopt;
-  RiccatiSolver riccati;
+  RiccatiOptions screened;
+  setRiccatiOption(screened, "screen=on");
+  RiccatiSolver riccati(state.range(2) == 2 ? screened : RiccatiOptions{});
   OcpSolver& solver = state.range(2) == 0 ? static_cast<OcpSolver&>(ipopt) : riccati;
   PrimalDual start;
   start.z = f.z;
@@ -192,7 +195,7 @@ void BM_SolverIteration(benchmark::State& state) {
     iterations += r.iterations;
     seconds += r.solve_time_s;
   }
-  state.SetLabel(solver.name());
+  state.SetLabel(solver.name() + (state.range(2) == 2 ? " screen=on" : ""));
   state.counters["ms_per_iteration"] = 1e3 * seconds / std::max(1, iterations);
   state.counters["variables"] = f.problem->dimensions().variables;
 }
@@ -201,6 +204,7 @@ void solverIterationArgs(benchmark::internal::Benchmark* b) {
     for (int N : {25, 50, 100, 200}) b->Args({N, 4, solver});
     for (int K : {0, 5, 10, 20, 40}) b->Args({100, K, solver});
   }
+  for (int K : {0, 5, 10, 20, 40}) b->Args({100, K, 2});
 }
 BENCHMARK(BM_SolverIteration)
     ->Apply(stats)
