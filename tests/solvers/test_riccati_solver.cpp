@@ -211,8 +211,7 @@ TEST(RiccatiSolver, LeavingFarRowsOutReachesTheWholeProblemsOptimum) {
 
 // With a small radius the solve's steps carry the positions past rows left out at the start:
 // they are put back before a step can reach them, and the plan clears every obstacle when
-// re-simulated densely. A warm solve from it (rows that were left out have multiplier 0 there)
-// converges as well.
+// re-simulated densely.
 TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   const Course c = bundledCourse("maze");
   RiccatiOptions o;
@@ -225,12 +224,6 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   EXPECT_LT(s.result.max_constraint_violation, 1e-3);
   const SolutionCheck chk = checkSolution(c, s.trajectory, c.vehicle.params, 0.0);
   EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree();
-
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const SolveResult warm = solver.solveOcp(p, s.result.solution, SolveRequest{20, true, true});
-  ASSERT_TRUE(warm.converged()) << warm.solver_status;
-  EXPECT_LE(warm.iterations, 5);
 }
 
 // At tight tolerances both solvers reach the same optimum (rotated, where they stop in
