@@ -277,6 +277,65 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
                "\n iter    objective    inf_pr   inf_du lg(mu) lg(rg) alpha_du alpha_pr ls");
   double alpha_pr = 0.0, alpha_du = 0.0, delta = 0.0;
   int ls = 0;
+  // The Newton step with inertia correction (regularised until every stage's R̄ is positive
+  // definite), Mehrotra's probing and the refinement; false when no regularisation helps.
+  const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
+  auto newtonStep = [&]() -> bool {
+    it.condense(mu, ws.kkt);
+    delta = 0.0;
+    int bad = riccatiSolve(ws.kkt, N, dx0, 0.0, &ws.pool);
+    if (bad >= 0) {
+      delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
+      for (;;) {
+        ++stats_.inertia_corrections;
+        bad = riccatiSolve(ws.kkt, N, dx0, delta, &ws.pool);
+        if (bad < 0) break;
+        delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
+        if (delta > kDeltaMax) return false;
+      }
+      delta_last = delta;
+    }
+    factorised = true;
+    // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
+    // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
+    // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is
+    // interpolated from the two. Not where the Hessian needed regularising: there the steps are
+    // poor: probing there too took the flyover's solve to 66 iterations against 43.
+    if (probing && delta == 0.0 && mu > mu_min) {
+      for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
+      it.condenseGradient(0.0, ws.kkt);
+      riccatiResolve(ws.kkt, N, dx0);
+      it.recoverStep(0.0, ws.kkt);
+      const double mu_avg = it.meanComplementarity(0.0, 0.0, ws.kkt);
+      const double mu_aff =
+          it.meanComplementarity(it.maxPrimalStep(1.0, ws.kkt), it.maxDualStep(1.0), ws.kkt);
+      const double probed =
+          mu_avg > 0.0 ? std::max(mu_min, mu_avg * std::pow(mu_aff / mu_avg, 3)) : mu;
+      const double f = probed / mu;  // of the way from the affine step to the monotone μ's
+      for (int k = 0; k <= N; ++k) {
+        RiccatiStage& q = ws.kkt[k];
+        if (f < 1.0) {
+          q.dw += f * (ws.step_at_mu[k].dw - q.dw);
+          q.lambda += f * (ws.step_at_mu[k].lambda - q.lambda);
+        } else {
+          q.dw = ws.step_at_mu[k].dw;
+          q.lambda = ws.step_at_mu[k].lambda;
+        }
+      }
+      if (f < 1.0) {
+        mu = probed;
+        ws.filter.clear();
+        ++stats_.probing_steps;
+      }
+      if (mu < kRefineBelowMu) it.condenseGradient(mu, ws.kkt);  // the refinement's residual
+    }
+    // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
+    // one step of iterative refinement there, as IPOPT refines its steps. (At the default
+    // tolerances μ stays above this and the refinement changes nothing measurable.)
+    if (mu < kRefineBelowMu) riccatiRefine(ws.kkt, ws.residual, N, dx0, delta);
+    it.recoverStep(mu, ws.kkt);
+    return true;
+  };
 
   for (int iter = 0;; ++iter) {
     riccati::Errors e = it.errors(mu);
@@ -309,62 +368,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     // The Newton step, computed again when rows left out are put back for it.
     double tau = 0.0, alpha_max = 0.0;
     for (;;) {
-      // Newton step with inertia correction: regularise until every stage's R̄ is positive
-      // definite.
-      it.condense(mu, ws.kkt);
-      const State dx0 = State::Zero();  // x_0 = x̂ holds from the start
-      delta = 0.0;
-      int bad = riccatiSolve(ws.kkt, N, dx0, 0.0, &ws.pool);
-      if (bad >= 0) {
-        delta = delta_last == 0.0 ? kDeltaFirst : std::max(kDeltaMin, kDeltaDec * delta_last);
-        for (;;) {
-          ++stats_.inertia_corrections;
-          bad = riccatiSolve(ws.kkt, N, dx0, delta, &ws.pool);
-          if (bad < 0) break;
-          delta *= delta_last == 0.0 ? kDeltaIncFirst : kDeltaInc;
-          if (delta > kDeltaMax) return finish(SolveStatus::kFailure, "regularisation_failed");
-        }
-        delta_last = delta;
-      }
-      factorised = true;
-      // Mehrotra's probing (cold solves): the affine step (μ = 0) from the same factorisation
-      // says how far complementarity can fall; μ goes to σ μ_avg, σ = (μ_aff / μ_avg)³, when that
-      // is below the monotone rule's μ. The step is affine in μ, so the step for the new μ is
-      // interpolated from the two. Not where the Hessian needed regularising: there the steps are
-      // poor: probing there too took the flyover's solve to 66 iterations against 43.
-      if (probing && delta == 0.0 && mu > mu_min) {
-        for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
-        it.condenseGradient(0.0, ws.kkt);
-        riccatiResolve(ws.kkt, N, dx0);
-        it.recoverStep(0.0, ws.kkt);
-        const double mu_avg = it.meanComplementarity(0.0, 0.0, ws.kkt);
-        const double mu_aff =
-            it.meanComplementarity(it.maxPrimalStep(1.0, ws.kkt), it.maxDualStep(1.0), ws.kkt);
-        const double probed =
-            mu_avg > 0.0 ? std::max(mu_min, mu_avg * std::pow(mu_aff / mu_avg, 3)) : mu;
-        const double f = probed / mu;  // of the way from the affine step to the monotone μ's
-        for (int k = 0; k <= N; ++k) {
-          RiccatiStage& q = ws.kkt[k];
-          if (f < 1.0) {
-            q.dw += f * (ws.step_at_mu[k].dw - q.dw);
-            q.lambda += f * (ws.step_at_mu[k].lambda - q.lambda);
-          } else {
-            q.dw = ws.step_at_mu[k].dw;
-            q.lambda = ws.step_at_mu[k].lambda;
-          }
-        }
-        if (f < 1.0) {
-          mu = probed;
-          ws.filter.clear();
-          ++stats_.probing_steps;
-        }
-        if (mu < kRefineBelowMu) it.condenseGradient(mu, ws.kkt);  // the refinement's residual
-      }
-      // Near a tight solution the condensed system is ill-conditioned (Σ = z/s grows like 1/μ):
-      // one step of iterative refinement there, as IPOPT refines its steps. (At the default
-      // tolerances μ stays above this and the refinement changes nothing measurable.)
-      if (mu < kRefineBelowMu) riccatiRefine(ws.kkt, ws.residual, N, dx0, delta);
-      it.recoverStep(mu, ws.kkt);
+      if (!newtonStep()) return finish(SolveStatus::kFailure, "regularisation_failed");
       tau = std::max(0.99, 1.0 - mu);
       alpha_max = it.maxPrimalStep(tau, ws.kkt);
       const int admitted = it.admitRows(ocp, alpha_max, ws.kkt, mu, o.bound_push, kScreenStep);

@@ -34,6 +34,18 @@ IpoptSettings tightIpopt() {
   return s;
 }
 
+// A bundled course's whole-horizon problem at its start, and its A* guess as a cold start.
+struct CourseProblem {
+  Course course;
+  MultipleShootingProblem problem;
+  PrimalDual start;
+  explicit CourseProblem(const char* name)
+      : course(bundledCourse(name)), problem(course, OcpOptions{}) {
+    problem.configure(course.timing.totalSteps(), 0.0, course.start.state(), course.vehicle.params);
+    start.z = problem.pack(astarGuess(course));
+  }
+};
+
 // The open-loop solve of a bundled course from the A* guess: converged, and the plan holds when
 // re-simulated densely (the same check as the IPOPT backend's).
 void expectConvergesAndHolds(const char* course, const RiccatiOptions& options) {
@@ -105,10 +117,9 @@ TEST(RiccatiSolver, AWarmStartFarFromFeasibleIsSolvedColdFromItsPrimalPoint) {
 // follow, bit for bit as `probing`, and a solve alone keeps the monotone rule, bit for bit as
 // `monotone`; in the closed loop's setting it takes the maze from 101 iterations to 40.
 TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
-  const Course c = bundledCourse("maze");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  const CourseProblem f("maze");
+  const MultipleShootingProblem& p = f.problem;
+  const PrimalDual& cold = f.start;
   RiccatiOptions probing, monotone;
   setRiccatiOption(probing, "mu_strategy=probing");
   setRiccatiOption(monotone, "mu_strategy=monotone");
@@ -140,10 +151,9 @@ TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
 // By default (slack_reset=loop) the reset is on in solves that control steps follow and off in
 // a solve alone, bit for bit as `on` and `off`; on the maze it saves iterations (148 → 101).
 TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
-  const Course c = bundledCourse("maze");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  const CourseProblem f("maze");
+  const MultipleShootingProblem& p = f.problem;
+  const PrimalDual& cold = f.start;
   RiccatiOptions loop_reset, on, off;  // μ by the monotone rule and every row in all of them
   for (RiccatiOptions* o : {&loop_reset, &on, &off}) {
     setRiccatiOption(*o, "mu_strategy=monotone");
@@ -169,10 +179,9 @@ TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
 // By default (screen=loop) far obstacle rows are left out in solves that control steps follow
 // and kept in a solve alone, bit for bit as `on` and `off`.
 TEST(RiccatiSolver, LeavingFarRowsOutIsTheClosedLoopsByDefault) {
-  const Course c = bundledCourse("maze");
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
-  const PrimalDual cold{p.pack(astarGuess(c)), {}, {}, {}};
+  const CourseProblem f("maze");
+  const MultipleShootingProblem& p = f.problem;
+  const PrimalDual& cold = f.start;
   RiccatiOptions on, off;
   setRiccatiOption(on, "screen=on");
   setRiccatiOption(off, "screen=off");
@@ -257,18 +266,6 @@ TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
   EXPECT_NEAR(a.result.objective, b.result.objective, 1e-4 * std::abs(a.result.objective));
   EXPECT_GT(b.result.iterations, a.result.iterations);  // linear, not quadratic, convergence
 }
-
-// A bundled course's whole-horizon problem at its start, and its A* guess as a cold start.
-struct CourseProblem {
-  Course course;
-  MultipleShootingProblem problem;
-  PrimalDual start;
-  explicit CourseProblem(const char* name)
-      : course(bundledCourse(name)), problem(course, OcpOptions{}) {
-    problem.configure(course.timing.totalSteps(), 0.0, course.start.state(), course.vehicle.params);
-    start.z = problem.pack(astarGuess(course));
-  }
-};
 
 TEST(RiccatiSolver, WarmStartFromItsSolutionConvergesAtOnce) {
   CourseProblem f("default");
