@@ -39,7 +39,7 @@ void Iterate::reserve(int N, int rows) {
     for (std::size_t k = old; k < st_.size(); ++k) {
       Stage& s = st_[k];
       for (Eigen::VectorXd* v : {&s.c, &s.rl, &s.ru, &s.s, &s.y, &s.vl, &s.vu, &s.ds, &s.dy, &s.dvl,
-                                 &s.dvu, &s.s_t, &s.c_t})
+                                 &s.dvu, &s.s_t, &s.c_t, &s.soc_r})
         v->setZero(rows);
       s.row_lo.assign(rows, 0);
       s.row_hi.assign(rows, 0);
@@ -190,7 +190,7 @@ void Iterate::condenseImpl(double mu, std::vector<RiccatiStage>& kkt) const {
         sigma += s.vu[i] / d;
         rhs += mu / d;
       }
-      rhs += sigma * (s.c[i] - s.s[i]);
+      rhs += sigma * (soc_ ? s.soc_r[i] : s.c[i] - s.s[i]);
       if (sigma == 0.0 && rhs == 0.0) continue;
       if (i >= s.pos_rows) {  // a position row: its Jacobian is zero past w[0..2]
         const Eigen::Vector3d Ci = s.C.row(i).head<3>().transpose();
@@ -243,7 +243,7 @@ void Iterate::recoverStep(double mu, const std::vector<RiccatiStage>& kkt) {
     }
     for (int i = 0; i < s.m; ++i) {
       // (c − s) first: near the solution it is a few ulps of c, and σ = v/(s − bound) is huge.
-      const double ds = (s.c[i] - s.s[i]) + s.C.row(i).dot(dw);
+      const double ds = (soc_ ? s.soc_r[i] : s.c[i] - s.s[i]) + s.C.row(i).dot(dw);
       s.ds[i] = ds;
       double ynew = 0.0;
       s.dvl[i] = s.dvu[i] = 0.0;
@@ -374,10 +374,27 @@ bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
       s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
     }
     s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
-    if (k < N) s.part.sum[1] = (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
+    if (k < N) {
+      s.defect_t = ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>();
+      s.part.sum[1] = s.defect_t.lpNorm<1>();
+    }
   });
   sumMeasures(theta, phi);
   return std::isfinite(theta) && std::isfinite(phi);
+}
+
+void Iterate::correct(double alpha, bool first, std::vector<RiccatiStage>& kkt) {
+  const int N = N_;
+  eachStage([&](int k) {
+    Stage& s = st_[k];
+    if (k < N) {
+      s.soc_b = (first ? State(s.F - st_[k + 1].w.head<kNx>()) : s.soc_b) * alpha + s.defect_t;
+      kkt[k].b = s.soc_b;
+    }
+    for (int i = 0; i < s.m; ++i)
+      s.soc_r[i] = alpha * (first ? s.c[i] - s.s[i] : s.soc_r[i]) + (s.c_t[i] - s.s_t[i]);
+  });
+  soc_ = true;
 }
 
 void Iterate::sumMeasures(double& theta, double& phi) const {

@@ -53,9 +53,13 @@ struct Stage {
   StageVector dzl = StageVector::Zero(), dzu = StageVector::Zero();
   Eigen::VectorXd ds, dy, dvl, dvu;
   State dlambda = State::Zero();
-  // Line-search trial.
+  // Line-search trial, and its defect F(w_t) − x_t⁺ (k < N).
   StageVector w_t = StageVector::Zero();
   Eigen::VectorXd s_t, c_t;
+  State defect_t = State::Zero();
+  // A second-order correction's constraint values: the dynamics' and the rows' (c − s).
+  State soc_b = State::Zero();
+  Eigen::VectorXd soc_r;
   bool finite = true;  // evaluate(): every value finite
   // This stage's share of a loop's sums and extrema (the loops over the stages run in parallel;
   // the shares are combined in stage order, the same for any thread count).
@@ -124,6 +128,12 @@ class Iterate {
   void measures(double mu, double& theta, double& phi) const;
   /// ∇φᵀΔ along the step.
   double barrierSlope(double mu, const std::vector<RiccatiStage>& kkt) const;
+  /// IPOPT's second-order correction after the trial at α was rejected: the constraint values
+  /// α·c(w) + c(w_t) of the current point and that trial (`first`), or α·c_soc + c(w_t) of the
+  /// last correction and its trial; from then on condenseGradient() and recoverStep() take them
+  /// in place of c(w), and the stages' b too, until endCorrection().
+  void correct(double alpha, bool first, std::vector<RiccatiStage>& kkt);
+  void endCorrection() { soc_ = false; }
   /// Takes the step (primal and λ, y with α, bound multipliers with α_z) and applies IPOPT's
   /// κ_Σ safeguard.
   void accept(double alpha, double alpha_z, double mu, const std::vector<RiccatiStage>& kkt);
@@ -180,6 +190,7 @@ class Iterate {
   int rows_ = -1;
   StagePool* pool_ = nullptr;
   bool reset_ = false;
+  bool soc_ = false;  // correct(): constraint values of the second-order correction
   double screen_ = 0.0;
 };
 

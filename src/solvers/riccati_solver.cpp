@@ -27,6 +27,7 @@ constexpr double kSTheta = 1.1;
 constexpr double kSPhi = 2.3;
 constexpr double kEtaPhi = 1e-8;
 constexpr double kGammaAlpha = 0.05;
+constexpr double kKappaSoc = 0.99;      // kappa_soc
 constexpr double kDeltaFirst = 1e-4;    // first_hessian_perturbation
 constexpr double kDeltaMin = 1e-20;     // min_hessian_perturbation
 constexpr double kDeltaMax = 1e40;      // max_hessian_perturbation
@@ -108,6 +109,10 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
     o.acceptable_iter = ot::wholeNumber(flag, kv, 0);
     return;
   }
+  if (key == "max_soc") {
+    o.max_soc = ot::wholeNumber(flag, kv, 0);
+    return;
+  }
   if (key == "threads") {
     o.threads = ot::wholeNumber(flag, kv, 1);
     if (o.threads > kMaxThreads)
@@ -118,7 +123,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   throw std::invalid_argument(
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
-      "acceptable_tol, acceptable_iter, mu_init, warm_mu_init, "
+      "acceptable_tol, acceptable_iter, max_soc, mu_init, warm_mu_init, "
       "bound_push, warm_bound_push, warm_max_infeasibility, warm_predictor, predictor_radius, "
       "screen, screen_radius, slack_reset, mu_strategy, "
       "threads)");
@@ -378,7 +383,7 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       if (debug)
         log::debug("riccati: " + std::to_string(admitted) + " rows put back before the step");
     }
-    // Filter line search (IPOPT's, without second-order corrections or restoration).
+    // Filter line search (IPOPT's, with its second-order corrections; no restoration phase).
     alpha_du = it.maxDualStep(tau);
     it.measures(mu, theta, phi);
     phi += it.objective(ocp);
@@ -386,6 +391,58 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     double alpha = alpha_max;
     bool accepted = false;
     ls = 0;
+    // Whether a trial point (θ_t, φ_t) of a step of length a is accepted; the filter grows
+    // when it is accepted for its θ or φ rather than by the Armijo condition.
+    auto acceptTrial = [&](bool finite, double theta_t, double phi_t, double a) {
+      if (!finite || theta_t > theta_max || !acceptableToFilter(ws.filter, theta_t, phi_t))
+        return false;
+      const bool switching = slope < 0.0 && theta <= theta_min &&
+                             a * std::pow(-slope, kSPhi) > kDeltaSwitch * std::pow(theta, kSTheta);
+      if (switching) return phi_t <= phi + kEtaPhi * a * slope;  // Armijo on φ
+      if (theta_t <= (1 - kGammaTheta) * theta || phi_t <= phi - kGammaPhi * theta) {
+        ws.filter.push_back({(1 - kGammaTheta) * theta, phi - kGammaPhi * theta});
+        return true;
+      }
+      return false;
+    };
+    // IPOPT's second-order correction of a rejected full step: the same KKT matrix with the
+    // constraint values α c(w) + c(w_t), up to max_soc times while each lowers θ by κ_soc.
+    // True with the corrected step in kkt and its lengths in alpha, alpha_du; otherwise the
+    // step is as it was. (Not with rows left out: a corrected step has not been checked
+    // against them.)
+    auto secondOrderCorrection = [&](double alpha0, double theta_t) {
+      if (o.max_soc == 0 || theta_t < theta || it.rowsLeftOut() > 0) return false;
+      for (int k = 0; k <= N; ++k) ws.step_at_mu[k] = {ws.kkt[k].dw, ws.kkt[k].lambda};
+      double theta_old = theta, a = alpha0;
+      bool ok = false;
+      for (int p = 0; p < o.max_soc && !ok; ++p) {
+        it.correct(a, p == 0, ws.kkt);
+        it.condenseGradient(mu, ws.kkt);
+        riccatiResolve(ws.kkt, N, dx0);
+        it.recoverStep(mu, ws.kkt);
+        a = it.maxPrimalStep(tau, ws.kkt);
+        ++ls;
+        ++stats_.line_search_trials;
+        ++stats_.second_order_corrections;
+        double theta_s, phi_s;
+        const bool finite = it.trial(ocp, a, mu, ws.kkt, theta_s, phi_s);
+        ok = acceptTrial(finite, theta_s, phi_s, alpha0);
+        if (!ok && !(finite && theta_s <= kKappaSoc * theta_old)) break;
+        theta_old = theta_s;
+      }
+      it.endCorrection();
+      if (ok) {
+        alpha = a;
+        alpha_du = it.maxDualStep(tau);
+        return true;
+      }
+      for (int k = 0; k <= N; ++k) {
+        ws.kkt[k].dw = ws.step_at_mu[k].dw;
+        ws.kkt[k].lambda = ws.step_at_mu[k].lambda;
+      }
+      it.recoverStep(mu, ws.kkt);
+      return false;
+    };
     if (it.relativeStepSize(ws.kkt) < 10 * std::numeric_limits<double>::epsilon()) {
       accepted = true;
     } else {
@@ -398,21 +455,13 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
       }
       alpha_min *= kGammaAlpha;
       while (!accepted && alpha >= alpha_min) {
+        const bool first = ls == 0;
         ++ls;
         ++stats_.line_search_trials;
         double theta_t, phi_t;
-        if (it.trial(ocp, alpha, mu, ws.kkt, theta_t, phi_t) && theta_t <= theta_max &&
-            acceptableToFilter(ws.filter, theta_t, phi_t)) {
-          const bool switching =
-              slope < 0.0 && theta <= theta_min &&
-              alpha * std::pow(-slope, kSPhi) > kDeltaSwitch * std::pow(theta, kSTheta);
-          if (switching) {
-            accepted = phi_t <= phi + kEtaPhi * alpha * slope;  // Armijo on φ
-          } else if (theta_t <= (1 - kGammaTheta) * theta || phi_t <= phi - kGammaPhi * theta) {
-            accepted = true;
-            ws.filter.push_back({(1 - kGammaTheta) * theta, phi - kGammaPhi * theta});
-          }
-        }
+        const bool finite = it.trial(ocp, alpha, mu, ws.kkt, theta_t, phi_t);
+        accepted = acceptTrial(finite, theta_t, phi_t, alpha);
+        if (!accepted && first && finite) accepted = secondOrderCorrection(alpha, theta_t);
         if (!accepted) alpha *= 0.5;
       }
     }

@@ -254,6 +254,26 @@ TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
 
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt, ::testing::Values("default", "narrow10"));
 
+// IPOPT's second-order corrections (max_soc): tried where a full step is rejected, in solves
+// that leave no row out; the solve still converges to a KKT point.
+TEST(RiccatiSolver, SecondOrderCorrectionsOnlyWithEveryRowIn) {
+  const Course c = bundledCourse("rotated");
+  const Trajectory g = astarGuess(c);
+  RiccatiOptions every = tight(), screened = tight();
+  setRiccatiOption(every, "max_soc=4");
+  setRiccatiOption(screened, "max_soc=4");
+  setRiccatiOption(screened, "screen=on");
+  RiccatiSolver a(every), b(screened);
+  const OpenLoopSolution sa = solveOpenLoop(c, OcpOptions{}, g, a, 1000);
+  ASSERT_EQ(sa.result.status, SolveStatus::kSuccess) << sa.result.solver_status;
+  EXPECT_LT(sa.result.max_constraint_violation, 1e-7);
+  EXPECT_GT(a.statistics().second_order_corrections, 0);
+  const OpenLoopSolution sb = solveOpenLoop(c, OcpOptions{}, g, b, 1000);
+  ASSERT_EQ(sb.result.status, SolveStatus::kSuccess) << sb.result.solver_status;
+  EXPECT_GT(b.statistics().rows_left_out, 0);
+  EXPECT_EQ(b.statistics().second_order_corrections, 0);
+}
+
 TEST(RiccatiSolver, GaussNewtonConvergesToTheSameSolutionAsTheExactHessian) {
   const Course c = bundledCourse("narrow10");
   const Trajectory g = astarGuess(c);
@@ -461,6 +481,10 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
             std::string::npos);
   setRiccatiOption(o, "warm_max_infeasibility=0.5");
   EXPECT_EQ(o.warm_max_infeasibility, 0.5);
+  EXPECT_EQ(o.max_soc, 0);
+  setRiccatiOption(o, "max_soc=4");
+  EXPECT_EQ(o.max_soc, 4);
+  EXPECT_NE(message("max_soc=1.5").find("whole number"), std::string::npos);
   setRiccatiOption(o, "mu_strategy=probing");
   EXPECT_EQ(o.mu_strategy, MuStrategy::kProbing);
   setRiccatiOption(o, "mu_strategy=monotone");

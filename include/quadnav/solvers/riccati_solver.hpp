@@ -46,6 +46,10 @@ struct RiccatiOptions {
   double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  /// Second-order corrections at most per line search (IPOPT's max_soc; 0, the default:
+  /// none): after the full step is rejected with no lower infeasibility, the step is
+  /// corrected for the constraints' curvature. Only in solves that leave no obstacle row out.
+  int max_soc = 0;
   /// A warm start whose primal infeasibility (max |defect|, |c − s|) is above this is solved
   /// cold from its primal point (SolveResult::restarted_cold); 1e20: never.
   double warm_max_infeasibility = 0.3;
@@ -89,6 +93,7 @@ struct RiccatiStatistics {
   bool predicted = false;  ///< whether the solve started from the predicted warm start
   int rows_left_out = 0;   ///< obstacle rows left out at the start (RiccatiOptions::screen)
   int rows_admitted = 0;   ///< of them, put back during the solve
+  int second_order_corrections = 0;  ///< corrected steps tried (RiccatiOptions::max_soc)
 };
 
 class RiccatiSolver : public OcpSolver {
