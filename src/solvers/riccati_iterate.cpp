@@ -157,6 +157,49 @@ Errors Iterate::errors(double mu) const {
   return e;
 }
 
+bool Iterate::leastSquaresMultipliers(std::vector<RiccatiStage>& kkt, double max_abs) {
+  // IPOPT's system [I Jᵀ; J 0] with the rows as equalities c(w) − s = 0 of the slacks' metric
+  // I too: min ‖∇_w L‖² + ‖∇_s L‖² over λ and y. With Δs = C Δw eliminated it is the stages' QP
+  // with H = I + CᵀC and g = ∇f − z_l + z_u + Cᵀ(v_u − v_l), and y = C Δw + v_u − v_l.
+  const int N = N_;
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    RiccatiStage& q = kkt[k];
+    const auto C = s.C.topRows(s.m);
+    const Eigen::VectorXd t = s.vu.head(s.m) - s.vl.head(s.m);
+    q.H.setIdentity();
+    q.H.noalias() += C.transpose() * C;
+    q.g = s.grad - s.zl + s.zu;
+    q.g.noalias() += C.transpose() * t;
+    for (int i = 0; i < kNw; ++i)
+      if (!s.free[i] && !(k == 0 && i < kNx)) {
+        q.H.row(i).setZero();
+        q.H.col(i).setZero();
+        q.H(i, i) = 1.0;
+        q.g[i] = 0.0;
+      }
+    if (k < N) {
+      q.J = s.J;
+      q.b.setZero();
+    }
+  }
+  riccatiSolve(kkt, N, State::Zero(), 0.0);  // (R̄ = I + … + BᵀPB: positive definite)
+  double largest = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    const Stage& s = st_[k];
+    if (k >= 1) largest = std::max(largest, kkt[k].lambda.cwiseAbs().maxCoeff());
+    for (int i = 0; i < s.m; ++i)
+      largest = std::max(largest, std::abs(s.C.row(i).dot(kkt[k].dw) + s.vu[i] - s.vl[i]));
+  }
+  if (!(largest <= max_abs)) return false;
+  for (int k = 0; k <= N; ++k) {
+    Stage& s = st_[k];
+    if (k >= 1) s.lambda = kkt[k].lambda;
+    for (int i = 0; i < s.m; ++i) s.y[i] = s.C.row(i).dot(kkt[k].dw) + s.vu[i] - s.vl[i];
+  }
+  return true;
+}
+
 template <bool kWithHessian>
 void Iterate::condenseImpl(double mu, std::vector<RiccatiStage>& kkt) const {
   const int N = N_;

@@ -91,6 +91,11 @@ class Iterate {
   /// `start_x0`, where RTI's preparation linearises), pushed into bounds, slacks from c.
   void initialise(const StageOcp& ocp, const PrimalDual& start, bool warm, double push, double mu,
                   bool start_x0 = false);
+  /// IPOPT's least-squares multipliers of a cold start (after evaluate()): λ of the dynamics and
+  /// y of the rows minimising the norm of the Lagrangian's gradient (in w and in the slacks),
+  /// the bound multipliers as they are; by one Riccati solve. Kept as they were when the
+  /// largest exceeds `max_abs` (false).
+  bool leastSquaresMultipliers(std::vector<RiccatiStage>& kkt, double max_abs);
   /// Moves the point (after initialise()) along `step` on stages 0..n−1 — w and λ by the
   /// largest α ≤ 1 that keeps w a fraction 0.99 inside its bounds — and sets the rows' slacks
   /// from their new values as initialise() does (pushed `push` inside). Returns α.

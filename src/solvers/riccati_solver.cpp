@@ -96,6 +96,18 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
                                                                        : Scope::kInLoop;
     return;
   }
+  if (key == "constr_mult_init") {
+    if (kv.value != "alone" && kv.value != "on" && kv.value != "off")
+      throw std::invalid_argument(flag + " " + key + "=" + kv.value + ": must be alone, on or off");
+    o.constr_mult_init = kv.value == "on"    ? Scope::kOn
+                         : kv.value == "off" ? Scope::kOff
+                                             : Scope::kAlone;
+    return;
+  }
+  if (key == "constr_mult_init_max") {
+    o.constr_mult_init_max = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "mu_strategy") {
     if (kv.value != "loop" && kv.value != "probing" && kv.value != "monotone")
       throw std::invalid_argument(flag + " mu_strategy=" + kv.value +
@@ -124,7 +136,8 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
       "acceptable_tol, acceptable_iter, max_soc, mu_init, warm_mu_init, "
-      "bound_push, warm_bound_push, warm_max_infeasibility, warm_predictor, predictor_radius, "
+      "bound_push, warm_bound_push, constr_mult_init, constr_mult_init_max, "
+      "warm_max_infeasibility, warm_predictor, predictor_radius, "
       "screen, screen_radius, slack_reset, mu_strategy, "
       "threads)");
 }
@@ -239,6 +252,12 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
     return out;
   };
   if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+  // IPOPT's least-squares multipliers for a cold start; the Hessian again with them.
+  const bool ls_multipliers = o.constr_mult_init == Scope::kOn ||
+                              (o.constr_mult_init == Scope::kAlone && !request.steps_follow);
+  if (!warm && ls_multipliers && it.leastSquaresMultipliers(ws.kkt, o.constr_mult_init_max) &&
+      !it.evaluate(ocp, o.hessian))
+    return finish(SolveStatus::kFailure, "invalid_number");
   // A warm start far from feasible (after a large change of θ̂, say) is poorly centred for the
   // new problem: at its small μ the solve crawls, and its cold retry starts over. Solve it cold
   // from its primal point at once.

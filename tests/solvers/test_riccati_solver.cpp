@@ -149,15 +149,17 @@ TEST(RiccatiSolver, ProbingIsTheClosedLoopsColdSolvesByDefault) {
 }
 
 // By default (slack_reset=loop) the reset is on in solves that control steps follow and off in
-// a solve alone, bit for bit as `on` and `off`; on the maze it saves iterations (148 → 101).
+// a solve alone, bit for bit as `on` and `off`; on the maze it saves iterations (154 → 101).
 TEST(RiccatiSolver, TheSlackResetIsTheClosedLoopsByDefault) {
   const CourseProblem f("maze");
   const MultipleShootingProblem& p = f.problem;
   const PrimalDual& cold = f.start;
-  RiccatiOptions loop_reset, on, off;  // μ by the monotone rule and every row in all of them
+  // μ by the monotone rule, every row and zero initial multipliers in all of them.
+  RiccatiOptions loop_reset, on, off;
   for (RiccatiOptions* o : {&loop_reset, &on, &off}) {
     setRiccatiOption(*o, "mu_strategy=monotone");
     setRiccatiOption(*o, "screen=off");
+    setRiccatiOption(*o, "constr_mult_init=off");
   }
   setRiccatiOption(on, "slack_reset=on");
   setRiccatiOption(off, "slack_reset=off");
@@ -220,12 +222,14 @@ TEST(RiccatiSolver, LeavingFarRowsOutReachesTheWholeProblemsOptimum) {
 
 // With a small radius the solve's steps carry the positions past rows left out at the start:
 // they are put back before a step can reach them, and the plan clears every obstacle when
-// re-simulated densely.
+// re-simulated densely. (Zero initial multipliers, as in the loop: with the least-squares ones
+// this solve stops at its cap of 200, docs/ocp.md.)
 TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   const Course c = bundledCourse("maze");
   RiccatiOptions o;
   setRiccatiOption(o, "screen=on");
   setRiccatiOption(o, "screen_radius=0.2");
+  setRiccatiOption(o, "constr_mult_init=off");
   RiccatiSolver solver(o);
   const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
   ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
@@ -235,8 +239,8 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree();
 }
 
-// At tight tolerances both solvers reach the same optimum (rotated, where they stop in
-// different local optima, is documented in docs/ocp.md and left out).
+// At tight tolerances both solvers reach the same optimum (the maze too, measured: its IPOPT
+// solve is too slow for the suite; docs/ocp.md).
 class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
@@ -252,7 +256,36 @@ TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
   EXPECT_LT(a.result.max_constraint_violation, 1e-7);
 }
 
-INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt, ::testing::Values("default", "narrow10"));
+INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt,
+                         ::testing::Values("default", "rotated", "flyover", "narrow10"));
+
+// A cold solve of its own starts from IPOPT's least-squares multipliers; one that control steps
+// follow, or one whose multipliers would exceed constr_mult_init_max, from zero (bit for bit the
+// solve with constr_mult_init=off).
+TEST(RiccatiSolver, AColdSolveAloneStartsFromLeastSquaresMultipliers) {
+  const CourseProblem p("rotated");
+  RiccatiOptions off, small;
+  setRiccatiOption(off, "constr_mult_init=off");
+  setRiccatiOption(small, "constr_mult_init_max=1e-12");
+  auto first = [&](const RiccatiOptions& o, bool steps_follow) {
+    RiccatiSolver solver(o);
+    return solver.solveOcp(p.problem, p.start, SolveRequest{0, false, steps_follow});
+  };
+  const SolveResult ls = first(RiccatiOptions{}, false), zero = first(off, false);
+  EXPECT_EQ(zero.solution.lambda.lpNorm<Eigen::Infinity>(), 0.0);
+  EXPECT_GT(ls.solution.lambda.lpNorm<Eigen::Infinity>(), 1e-3);
+  EXPECT_LE(ls.solution.lambda.lpNorm<Eigen::Infinity>(), 1000.0);
+  EXPECT_EQ(ls.solution.z, zero.solution.z);  // only the multipliers
+  EXPECT_EQ(first(small, false).solution.lambda, zero.solution.lambda);
+  auto whole = [&](const RiccatiOptions& o, bool steps_follow) {
+    RiccatiSolver solver(o);
+    return solver.solveOcp(p.problem, p.start, SolveRequest{45, false, steps_follow});
+  };
+  const SolveResult loop = whole(RiccatiOptions{}, true), loop_off = whole(off, true);
+  ASSERT_TRUE(loop.converged()) << loop.solver_status;
+  EXPECT_EQ(loop.solution.z, loop_off.solution.z);
+  EXPECT_EQ(loop.iterations, loop_off.iterations);
+}
 
 // IPOPT's second-order corrections (max_soc): tried where a full step is rejected, in solves
 // that leave no row out; the solve still converges to a KKT point.
@@ -481,6 +514,17 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
             std::string::npos);
   setRiccatiOption(o, "warm_max_infeasibility=0.5");
   EXPECT_EQ(o.warm_max_infeasibility, 0.5);
+  EXPECT_EQ(o.constr_mult_init, Scope::kAlone);
+  setRiccatiOption(o, "constr_mult_init=on");
+  EXPECT_EQ(o.constr_mult_init, Scope::kOn);
+  setRiccatiOption(o, "constr_mult_init=off");
+  EXPECT_EQ(o.constr_mult_init, Scope::kOff);
+  setRiccatiOption(o, "constr_mult_init=alone");
+  EXPECT_EQ(o.constr_mult_init, Scope::kAlone);
+  setRiccatiOption(o, "constr_mult_init_max=0");
+  EXPECT_EQ(o.constr_mult_init_max, 0.0);
+  EXPECT_NE(message("constr_mult_init=loop").find("must be alone, on or off"), std::string::npos);
+  EXPECT_NE(message("constr_mult_init_max=-1").find("must be a number >= 0"), std::string::npos);
   EXPECT_EQ(o.max_soc, 0);
   setRiccatiOption(o, "max_soc=4");
   EXPECT_EQ(o.max_soc, 4);

@@ -377,6 +377,7 @@ TEST(RtiSolver, TheWarmUpIsTimedAndChangesNoResult) {
   setRiccatiOption(first, "slack_reset=on");
   setRiccatiOption(first, "mu_strategy=probing");
   setRiccatiOption(first, "screen=on");
+  setRiccatiOption(first, "constr_mult_init=off");
   RtiSolver warmed(on, first), unwarmed(off, first), single(on, first);
   const SolveResult a = warmed.solveOcp(problem, cold, SolveRequest{200, false, true});
   const SolveResult b = unwarmed.solveOcp(problem, cold, SolveRequest{200, false, true});

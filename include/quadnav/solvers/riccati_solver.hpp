@@ -21,7 +21,8 @@ enum class HessianApproximation {
 enum class Scope {
   kOff,
   kOn,
-  kInLoop,
+  kInLoop,  ///< in solves that control steps follow (SolveRequest::steps_follow)
+  kAlone,   ///< in the others (`quadnav solve`, a solve of its own)
 };
 
 /// How a cold solve lowers the barrier parameter μ (docs/ocp.md). Warm solves keep the monotone
@@ -46,6 +47,12 @@ struct RiccatiOptions {
   double warm_mu_init = 1e-4;     ///< barrier parameter of a warm start
   double bound_push = 1e-2;       ///< initial point pushed this far inside its bounds (cold)
   double warm_bound_push = 1e-6;  ///< the same for warm starts (and the multipliers' floor)
+  /// IPOPT's least-squares multipliers at a cold start (docs/ocp.md): λ and the rows' y that
+  /// minimise the Lagrangian's gradient, kept unless one exceeds constr_mult_init_max
+  /// (`constr_mult_init=alone|on|off`; alone by default: in the loop's cold solves they
+  /// cost iterations).
+  Scope constr_mult_init = Scope::kAlone;
+  double constr_mult_init_max = 1000;
   /// Second-order corrections at most per line search (IPOPT's max_soc; 0, the default:
   /// none): after the full step is rejected with no lower infeasibility, the step is
   /// corrected for the constraints' curvature. Only in solves that leave no obstacle row out.
