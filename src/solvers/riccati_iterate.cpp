@@ -165,12 +165,12 @@ bool Iterate::leastSquaresMultipliers(std::vector<RiccatiStage>& kkt, double max
   for (int k = 0; k <= N; ++k) {
     const Stage& s = st_[k];
     RiccatiStage& q = kkt[k];
-    const auto C = s.C.topRows(s.m);
-    const Eigen::VectorXd t = s.vu.head(s.m) - s.vl.head(s.m);
     q.H.setIdentity();
-    q.H.noalias() += C.transpose() * C;
     q.g = s.grad - s.zl + s.zu;
-    q.g.noalias() += C.transpose() * t;
+    for (int i = 0; i < s.m; ++i) {  // (row by row: fixed-size products, no temporaries)
+      q.H.noalias() += s.C.row(i).transpose() * s.C.row(i);
+      q.g.noalias() += (s.vu[i] - s.vl[i]) * s.C.row(i).transpose();
+    }
     for (int i = 0; i < kNw; ++i)
       if (!s.free[i] && !(k == 0 && i < kNx)) {
         q.H.row(i).setZero();
