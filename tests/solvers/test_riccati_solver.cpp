@@ -239,8 +239,7 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree();
 }
 
-// At tight tolerances both solvers reach the same optimum (the maze too, measured: its IPOPT
-// solve is too slow for the suite; docs/ocp.md).
+// At tight tolerances both solvers reach the same optimum on every bundled course.
 class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
@@ -257,7 +256,7 @@ TEST_P(RiccatiVersusIpopt, TightTolerancesReachTheSameObjective) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Courses, RiccatiVersusIpopt,
-                         ::testing::Values("default", "rotated", "flyover", "narrow10"));
+                         ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
 // A cold solve of its own starts from IPOPT's least-squares multipliers; one that control steps
 // follow, or one whose multipliers would exceed constr_mult_init_max, from zero (bit for bit the
