@@ -2,11 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace quadnav::riccati {
 
 namespace {
 constexpr double kKappaSigma = 1e10;
+// Variables that are not the solver's (x_0's are pinned by Δx_0 = dx0; stage N's controls,
+// fixed ones) do not move: their rows of the KKT stage are the identity's (the Hessian's only
+// with kWithHessian), with zero gradient.
+template <bool kWithHessian>
+void pinNonFree(const Stage& s, int k, RiccatiStage& q) {
+  for (int i = 0; i < kNw; ++i)
+    if (!s.free[i] && !(k == 0 && i < kNx)) {
+      if (kWithHessian) {
+        q.H.row(i).setZero();
+        q.H.col(i).setZero();
+        q.H(i, i) = 1.0;
+      }
+      q.g[i] = 0.0;
+    }
+}
 double safeguard(double z, double dist, double mu) {
   return std::max(std::min(z, kKappaSigma * mu / dist), mu / (kKappaSigma * dist));
 }
@@ -162,7 +178,7 @@ bool Iterate::leastSquaresMultipliers(std::vector<RiccatiStage>& kkt, double max
   // I too: min ‖∇_w L‖² + ‖∇_s L‖² over λ and y. With Δs = C Δw eliminated it is the stages' QP
   // with H = I + CᵀC and g = ∇f − z_l + z_u + Cᵀ(v_u − v_l), and y = C Δw + v_u − v_l.
   const int N = N_;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     const Stage& s = st_[k];
     RiccatiStage& q = kkt[k];
     q.H.setIdentity();
@@ -171,32 +187,32 @@ bool Iterate::leastSquaresMultipliers(std::vector<RiccatiStage>& kkt, double max
       q.H.noalias() += s.C.row(i).transpose() * s.C.row(i);
       q.g.noalias() += (s.vu[i] - s.vl[i]) * s.C.row(i).transpose();
     }
-    for (int i = 0; i < kNw; ++i)
-      if (!s.free[i] && !(k == 0 && i < kNx)) {
-        q.H.row(i).setZero();
-        q.H.col(i).setZero();
-        q.H(i, i) = 1.0;
-        q.g[i] = 0.0;
-      }
+    pinNonFree<true>(s, k, q);
     if (k < N) {
       q.J = s.J;
       q.b.setZero();
     }
-  }
-  riccatiSolve(kkt, N, State::Zero(), 0.0);  // (R̄ = I + … + BᵀPB: positive definite)
-  double largest = 0.0;
-  for (int k = 0; k <= N; ++k) {
+  });
+  riccatiSolve(kkt, N, State::Zero(), 0.0, pool_);  // (R̄ = I + … + BᵀPB: positive definite)
+  auto rowMultiplier = [&](const Stage& s, int k, int i) {
+    return s.C.row(i).dot(kkt[k].dw) + s.vu[i] - s.vl[i];
+  };
+  eachStage([&](int k) {
     const Stage& s = st_[k];
-    if (k >= 1) largest = std::max(largest, kkt[k].lambda.cwiseAbs().maxCoeff());
-    for (int i = 0; i < s.m; ++i)
-      largest = std::max(largest, std::abs(s.C.row(i).dot(kkt[k].dw) + s.vu[i] - s.vl[i]));
-  }
+    double a = k >= 1 ? kkt[k].lambda.cwiseAbs().maxCoeff() : 0.0;
+    for (int i = 0; i < s.m; ++i) a = std::max(a, std::abs(rowMultiplier(s, k, i)));
+    s.part.sum[0] = kkt[k].dw.allFinite() && kkt[k].lambda.allFinite()
+                        ? a
+                        : std::numeric_limits<double>::infinity();
+  });
+  double largest = 0.0;
+  for (int k = 0; k <= N; ++k) largest = std::max(largest, st_[k].part.sum[0]);
   if (!(largest <= max_abs)) return false;
-  for (int k = 0; k <= N; ++k) {
+  eachStage([&](int k) {
     Stage& s = st_[k];
     if (k >= 1) s.lambda = kkt[k].lambda;
-    for (int i = 0; i < s.m; ++i) s.y[i] = s.C.row(i).dot(kkt[k].dw) + s.vu[i] - s.vl[i];
-  }
+    for (int i = 0; i < s.m; ++i) s.y[i] = rowMultiplier(s, k, i);
+  });
   return true;
 }
 
@@ -246,16 +262,7 @@ void Iterate::condenseImpl(double mu, std::vector<RiccatiStage>& kkt) const {
       q.g.noalias() += rhs * Ci.transpose();
     }
     if (kWithHessian) q.H.topLeftCorner<3, 3>() += Hp;
-    // Variables that are not the solver's (x_0, stage N's controls, fixed ones) do not move.
-    for (int i = 0; i < kNw; ++i)
-      if (!s.free[i] && !(k == 0 && i < kNx)) {
-        if (kWithHessian) {
-          q.H.row(i).setZero();
-          q.H.col(i).setZero();
-          q.H(i, i) = 1.0;
-        }
-        q.g[i] = 0.0;
-      }
+    pinNonFree<kWithHessian>(s, k, q);
     if (kWithHessian && k < N) {
       q.J = s.J;
       q.b = s.F - st_[k + 1].w.head<kNx>();

@@ -62,6 +62,22 @@ bool acceptableToFilter(const std::vector<FilterEntry>& f, double theta, double 
   return true;
 }
 
+// Whether an option of scope s holds in a solve of `request`.
+bool inScope(Scope s, const SolveRequest& request) {
+  return s == Scope::kOn || (s == Scope::kInLoop && request.steps_follow) ||
+         (s == Scope::kAlone && !request.steps_follow);
+}
+
+// A scope option's value: on, off, or `word` (loop or alone) for `partial`.
+Scope scopeValue(const std::string& flag, const option_text::KeyValue& kv, const char* word,
+                 Scope partial) {
+  if (kv.value == "on") return Scope::kOn;
+  if (kv.value == "off") return Scope::kOff;
+  if (kv.value == word) return partial;
+  throw std::invalid_argument(flag + " " + kv.key + "=" + kv.value + ": must be " + word +
+                              ", on or off");
+}
+
 }  // namespace
 
 void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
@@ -89,19 +105,11 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
     return;
   }
   if (key == "slack_reset" || key == "screen") {
-    if (kv.value != "loop" && kv.value != "on" && kv.value != "off")
-      throw std::invalid_argument(flag + " " + key + "=" + kv.value + ": must be loop, on or off");
-    (key == "screen" ? o.screen : o.slack_reset) = kv.value == "on"    ? Scope::kOn
-                                                   : kv.value == "off" ? Scope::kOff
-                                                                       : Scope::kInLoop;
+    (key == "screen" ? o.screen : o.slack_reset) = scopeValue(flag, kv, "loop", Scope::kInLoop);
     return;
   }
   if (key == "constr_mult_init") {
-    if (kv.value != "alone" && kv.value != "on" && kv.value != "off")
-      throw std::invalid_argument(flag + " " + key + "=" + kv.value + ": must be alone, on or off");
-    o.constr_mult_init = kv.value == "on"    ? Scope::kOn
-                         : kv.value == "off" ? Scope::kOff
-                                             : Scope::kAlone;
+    o.constr_mult_init = scopeValue(flag, kv, "alone", Scope::kAlone);
     return;
   }
   if (key == "constr_mult_init_max") {
@@ -195,12 +203,9 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   double mu = warm ? std::max(o.warm_mu_init, start.barrier) : o.mu_init;
   stats_.initial_mu = mu;
   const double mu_min = o.tol / 10.0;
-  const bool reset =
-      o.slack_reset == Scope::kOn || (o.slack_reset == Scope::kInLoop && request.steps_follow);
+  const bool reset = inScope(o.slack_reset, request);
   it.setSlackReset(reset);
-  const bool screen =
-      o.screen == Scope::kOn || (o.screen == Scope::kInLoop && request.steps_follow);
-  it.setScreen(screen ? o.screen_radius : 0.0);
+  it.setScreen(inScope(o.screen, request) ? o.screen_radius : 0.0);
   const bool probe_cold = o.mu_strategy == MuStrategy::kProbing ||
                           (o.mu_strategy == MuStrategy::kInLoop && request.steps_follow);
   bool probing = !warm && probe_cold;
@@ -253,10 +258,8 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
   };
   if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
   // IPOPT's least-squares multipliers for a cold start; the Hessian again with them.
-  const bool ls_multipliers = o.constr_mult_init == Scope::kOn ||
-                              (o.constr_mult_init == Scope::kAlone && !request.steps_follow);
-  if (!warm && ls_multipliers && it.leastSquaresMultipliers(ws.kkt, o.constr_mult_init_max) &&
-      !it.evaluate(ocp, o.hessian))
+  if (!warm && inScope(o.constr_mult_init, request) &&
+      it.leastSquaresMultipliers(ws.kkt, o.constr_mult_init_max) && !it.evaluate(ocp, o.hessian))
     return finish(SolveStatus::kFailure, "invalid_number");
   // A warm start far from feasible (after a large change of θ̂, say) is poorly centred for the
   // new problem: at its small μ the solve crawls, and its cold retry starts over. Solve it cold

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <tuple>
 
 #include "quadnav/course/course_reader.hpp"
@@ -18,11 +19,13 @@ namespace {
 using testing::astarGuess;
 using testing::bundledCourse;
 
-RiccatiOptions tight() {
+// Tight tolerances (1e-8) and the `more` options.
+RiccatiOptions tight(std::initializer_list<const char*> more = {}) {
   RiccatiOptions o;
   for (const char* kv : {"tol=1e-8", "constr_viol_tol=1e-8", "dual_inf_tol=1e-8",
                          "compl_inf_tol=1e-8", "acceptable_iter=0"})
     setRiccatiOption(o, kv);
+  for (const char* kv : more) setRiccatiOption(o, kv);
   return o;
 }
 
@@ -206,10 +209,7 @@ TEST(RiccatiSolver, LeavingFarRowsOutIsTheClosedLoopsByDefault) {
 TEST(RiccatiSolver, LeavingFarRowsOutReachesTheWholeProblemsOptimum) {
   const Course c = bundledCourse("maze");
   const Trajectory g = astarGuess(c);
-  RiccatiOptions screened = tight(), every = tight();
-  setRiccatiOption(screened, "screen=on");
-  setRiccatiOption(every, "screen=off");
-  RiccatiSolver a(screened), b(every);
+  RiccatiSolver a(tight({"screen=on"})), b(tight({"screen=off"}));
   const OpenLoopSolution sa = solveOpenLoop(c, OcpOptions{}, g, a, 1000);
   ASSERT_EQ(sa.result.status, SolveStatus::kSuccess) << sa.result.solver_status;
   EXPECT_GT(a.statistics().rows_left_out, 2000);  // of 120 × 27
@@ -291,11 +291,7 @@ TEST(RiccatiSolver, AColdSolveAloneStartsFromLeastSquaresMultipliers) {
 TEST(RiccatiSolver, SecondOrderCorrectionsOnlyWithEveryRowIn) {
   const Course c = bundledCourse("rotated");
   const Trajectory g = astarGuess(c);
-  RiccatiOptions every = tight(), screened = tight();
-  setRiccatiOption(every, "max_soc=4");
-  setRiccatiOption(screened, "max_soc=4");
-  setRiccatiOption(screened, "screen=on");
-  RiccatiSolver a(every), b(screened);
+  RiccatiSolver a(tight({"max_soc=4"})), b(tight({"max_soc=4", "screen=on"}));
   const OpenLoopSolution sa = solveOpenLoop(c, OcpOptions{}, g, a, 1000);
   ASSERT_EQ(sa.result.status, SolveStatus::kSuccess) << sa.result.solver_status;
   EXPECT_LT(sa.result.max_constraint_violation, 1e-7);
@@ -364,13 +360,9 @@ TEST(RiccatiSolver, TheWarmPredictorIsFirstOrderInTheMeasuredState) {
     EXPECT_LT(after, 0.1 * before) << "delta " << delta << ": " << before << " -> " << after;
   }
   // Off, or beyond predictor_radius (0.03 by default), the start stays as shifted.
-  RiccatiOptions off = tight();
-  setRiccatiOption(off, "warm_predictor=off");
-  RiccatiOptions wide = tight();
-  setRiccatiOption(wide, "predictor_radius=1");
   for (const auto& [options, delta, predicts] :
-       {std::tuple{off, 1e-2, false}, std::tuple{tight(), 0.05, false},
-        std::tuple{wide, 0.05, true}}) {
+       {std::tuple{tight({"warm_predictor=off"}), 1e-2, false}, std::tuple{tight(), 0.05, false},
+        std::tuple{tight({"predictor_radius=1"}), 0.05, true}}) {
     RiccatiSolver s(options);
     s.solveOcp(p, first.solution, SolveRequest{200, true});
     MultipleShootingProblem next(c, OcpOptions{});
