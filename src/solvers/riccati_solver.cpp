@@ -155,7 +155,9 @@ struct RiccatiSolver::Workspace {
   riccati::Iterate it, backup;
   std::vector<RiccatiStage> kkt, residual;
   using Step = RiccatiStep;
-  std::vector<Step> step_at_mu;  // Mehrotra's probing: the step for the monotone rule's μ
+  // A step kept aside: Mehrotra's probing's for the monotone rule's μ, or the full step while
+  // second-order corrections are tried.
+  std::vector<Step> step_at_mu;
   std::vector<Step> prediction;  // warm_predictor's step, stage by stage of the new horizon
   // The last solve's factorisation in kkt (its horizon; −1: none to predict from) and its
   // result's x_1, from which a shifted warm start is predicted.
