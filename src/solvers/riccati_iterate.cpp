@@ -28,8 +28,9 @@ double safeguard(double z, double dist, double mu) {
 }
 
 // Whether n contiguous values are all finite: x·0 is 0 for a finite x and NaN otherwise, and
-// Eigen sums in packets. (allFinite() on the row-major Jacobian of the rows visited it column by
-// column, one strided element at a time: half of evaluate()'s own time on the maze.)
+// Eigen sums in packets. (Eigen's allFinite() tests one element at a time, and on the row-major
+// Jacobian of the rows visits it column by column: with it, the checks of a stage's 16×16
+// Hessian, 12×16 Jacobian and rows were most of evaluate()'s own time.)
 bool allFinite(const double* v, Eigen::Index n) {
   return (Eigen::Map<const Eigen::ArrayXd>(v, n) * 0.0).sum() == 0.0;
 }
@@ -87,7 +88,7 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       s.F = hessian == HessianApproximation::kExact
                 ? ocp.dynamicsDerivatives(s.w, st_[k + 1].lambda, s.J, s.Hl)
                 : ocp.dynamicsJacobian(s.w, s.J);
-      finite = s.F.allFinite() && s.J.allFinite();
+      finite = allFinite(s.F.data(), kNx) && allFinite(s.J.data(), s.J.size());
     }
     if (s.m > 0) {
       const int n = static_cast<int>(s.kept.size());
@@ -98,10 +99,10 @@ bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
       } else {
         ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n);
       }
-      finite = finite && s.c.head(s.m).allFinite() && allFinite(s.C.data(), s.m * kNw);
+      finite = finite && allFinite(s.c.data(), s.m) && allFinite(s.C.data(), s.m * kNw);
       if (reset_ && finite) resetSlacks(s, s.c, s.s);
     }
-    s.finite = finite && s.grad.allFinite() && s.Hl.allFinite();
+    s.finite = finite && allFinite(s.grad.data(), kNw) && allFinite(s.Hl.data(), s.Hl.size());
   });
   bool finite = true;
   for (int k = 0; k <= N; ++k) finite = finite && st_[k].finite;
@@ -420,7 +421,7 @@ bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
     Stage& s = st_[k];
     if (s.m > 0) {
       ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
-      if (reset_ && s.c_t.head(s.m).allFinite()) resetSlacks(s, s.c_t, s.s_t);
+      if (reset_ && allFinite(s.c_t.data(), s.m)) resetSlacks(s, s.c_t, s.s_t);
       s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
     }
     s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
