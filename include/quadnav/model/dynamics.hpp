@@ -20,8 +20,9 @@ struct AttitudeTrig {
   AttitudeTrig(const T& phi, const T& the, const T& psi) {
     using std::cos;
     using std::sin;
-    using std::tan;
-    sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the), tthe = tan(the);
+    // tan θ as sin θ / cos θ: a division where tan() is a libm call as long as a sine (the
+    // trigonometric calls are most of an RK4 step's time).
+    sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the), tthe = sthe / cthe;
     spsi = sin(psi), cpsi = cos(psi);
   }
 };
