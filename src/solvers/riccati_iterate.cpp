@@ -29,8 +29,8 @@ double safeguard(double z, double dist, double mu) {
 
 // Whether n contiguous values are all finite: x·0 is 0 for a finite x and NaN otherwise, and
 // Eigen sums in packets. (Eigen's allFinite() tests one element at a time, and on the row-major
-// Jacobian of the rows visits it column by column: with it, the checks of a stage's 16×16
-// Hessian, 12×16 Jacobian and rows were most of evaluate()'s own time.)
+// Jacobian of the rows visits it column by column: with it, the checks of a stage's 17×17
+// Hessian, 12×17 Jacobian and rows were most of evaluate()'s own time.)
 bool allFinite(const double* v, Eigen::Index n) {
   return (Eigen::Map<const Eigen::ArrayXd>(v, n) * 0.0).sum() == 0.0;
 }

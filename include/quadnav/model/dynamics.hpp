@@ -20,8 +20,8 @@ struct AttitudeTrig {
   AttitudeTrig(const T& phi, const T& the, const T& psi) {
     using std::cos;
     using std::sin;
-    // tan θ as sin θ / cos θ: a division where tan() is a libm call as long as a sine (the
-    // trigonometric calls are most of an RK4 step's time).
+    // tan θ as sin θ / cos θ: a division instead of a libm call as long as a sine's (four per
+    // RK4 step; docs/benchmarks.md).
     sphi = sin(phi), cphi = cos(phi), sthe = sin(the), cthe = cos(the), tthe = sthe / cthe;
     spsi = sin(psi), cpsi = cos(psi);
   }
