@@ -21,6 +21,7 @@ add_executable(quadnav_tests
   solvers/test_ipopt_solver.cpp
   solvers/test_riccati_recursion.cpp
   solvers/test_riccati_solver.cpp
+  solvers/test_log_sum.cpp
   solvers/test_stage_pool.cpp
   solvers/test_stage_qp.cpp
   solvers/test_sqp_solver.cpp
