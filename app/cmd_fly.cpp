@@ -89,6 +89,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.control = {{"solver", a.control.solver},
                    {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
                                                            : nlohmann::json(nullptr)},
+                   {"riccati_threads", riccatiThreadsJson(a.control)},
                    {"delay", a.control.delay},
                    {"presolve", a.control.presolve},
                    {"rti_theta", rtiThetaJson(a.control.solver, solver)},
@@ -129,14 +130,16 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
   if (!r.presolve_status.empty())
     std::printf("presolve %d iterations, %.1f ms before t = 0 (%s); counted in the total\n",
                 r.presolve_iterations, 1e3 * r.presolve_s, r.presolve_status.c_str());
-  std::printf(
-      "solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
-      a.control.solver.c_str(),
-      a.control.solver != "ipopt" ? (", " + hessianFor(a.control) + " Hessian").c_str() : "",
-      a.control.delay.c_str(), r.deadline_misses, static_cast<int>(r.steps.size()),
-      opt.delay == DelayMode::kMeasured
-          ? " (measured delay: the flight depends on this machine's timing)"
-          : "");
+  std::string detail;
+  if (a.control.solver != "ipopt") detail = ", " + hessianFor(a.control) + " Hessian";
+  if (const int t = riccatiThreads(a.control); t > 0)
+    detail += ", " + std::to_string(t) + (t == 1 ? " thread" : " threads");
+  std::printf("solver   %s%s, delay %s; deadline misses (step compute > T_s) %d of %d%s\n",
+              a.control.solver.c_str(), detail.c_str(), a.control.delay.c_str(), r.deadline_misses,
+              static_cast<int>(r.steps.size()),
+              opt.delay == DelayMode::kMeasured
+                  ? " (measured delay: the flight depends on this machine's timing)"
+                  : "");
   if (a.control.solver == "rti" || a.control.solver == "sqp") {
     std::vector<double> prep, qp;
     for (const StepLog& l : r.steps) {

@@ -72,6 +72,7 @@ int runSolve(const SolveArgs& a) {
     SolveSetup setup;
     setup.solver = a.control.solver;
     setup.hessian = hessianFor(a.control);
+    setup.riccati_threads = riccatiThreads(a.control);
     setup.guess = a.control.guess;
     setup.effort_weight = nopt.ocp.effort_weight;
     if (a.control.guess == "astar") setup.plan = &plan;

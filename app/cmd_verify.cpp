@@ -96,6 +96,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"perturb", a.perturb},
               {"noise", a.noise},
               {"solver", a.control.solver},
+              {"riccati_threads", riccatiThreadsJson(a.control)},
               {"delay", a.control.delay},
               {"presolve", a.control.presolve},
               {"faults", faultsJson(a.control)},
@@ -233,6 +234,9 @@ int runVerify(const VerifyArgs& a) {
   for (int i = 0; i < a.runs; ++i)
     if (i % shards == shard) todo.push_back(i);
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  // The runs' controllers share the cores with the jobs beside them (riccatiThreads).
+  VerifyArgs run_args = a;
+  run_args.control.parallel_flights = jobs;
   const bool tty = isatty(STDERR_FILENO);
   std::vector<json> lines;
   int done = 0, ok = 0;
@@ -243,7 +247,7 @@ int runVerify(const VerifyArgs& a) {
                  kExitRunTimeLimit);
     try {
       log::setLevel(log::Level::kError);
-      return runOne(a, run, range).dump();
+      return runOne(run_args, run, range).dump();
     } catch (const std::exception& e) {
       return json{{"run", run},
                   {"feasible", true},

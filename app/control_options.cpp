@@ -1,9 +1,12 @@
 #include "control_options.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "commands.hpp"
 #include "limits.hpp"
@@ -138,6 +141,39 @@ IpoptSettings ipoptSettings(const ControlArgs& a) {
   return s;
 }
 
+namespace {
+// The cores this process may run on: its affinity mask (taskset, a cgroup's cpuset), or the
+// machine's count where the mask cannot be read.
+int availableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+// The Riccati solver's options from --riccati, with the threads' default of riccatiThreads().
+RiccatiOptions riccatiOptions(const ControlArgs& a) {
+  RiccatiOptions o;
+  o.threads = std::clamp(availableCores() / std::max(1, a.parallel_flights), 1, 2);
+  for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
+  return o;
+}
+}  // namespace
+
+int riccatiThreads(const ControlArgs& a) {
+  if (a.solver != "riccati" && a.solver != "rti") return 0;
+  try {
+    return riccatiOptions(a).threads;
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+nlohmann::json riccatiThreadsJson(const ControlArgs& a) {
+  const int t = riccatiThreads(a);
+  return t > 0 ? nlohmann::json(t) : nlohmann::json(nullptr);
+}
+
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
   if (!a.riccati.empty() && a.solver != "riccati" && a.solver != "rti")
     throw UsageError("--riccati applies to --solver riccati (and rti's first solve), not " +
@@ -151,8 +187,7 @@ std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
                      " applies to the riccati, sqp and rti solvers (IPOPT: --ipopt "
                      "hessian_approximation=limited-memory)");
   try {
-    RiccatiOptions o;
-    for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
+    const RiccatiOptions o = riccatiOptions(a);
     SqpOptions q;
     for (const auto& kv : a.sqp) setSqpOption(q, kv);
     return makeOcpSolver(a.solver, hessianFor(a), o, q,

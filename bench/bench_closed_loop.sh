@@ -6,7 +6,8 @@
 # Extra options for every flight: FLY_OPTIONS="--delay 1" bench/bench_closed_loop.sh ...
 # SOLVERS="riccati ipopt" (the default) selects the solvers (also sqp, rti).
 # RICCATI_OPTIONS="threads=2" passes --riccati options to the riccati and rti flights alone;
-# CORES=0,1 lets the flights use those cores (default: core 1 alone).
+# CORES=0,1 lets the flights use those cores (default: core 1 alone); the Riccati solver takes
+# as many threads as it is given cores, at most 2.
 set -euo pipefail
 Q=$(realpath "${1:-build/quadnav}"); shift || true
 cd "$(dirname "$0")/.."

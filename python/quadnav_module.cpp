@@ -101,6 +101,7 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
   SolveSetup setup;
   setup.solver = solver;
   setup.hessian = hessianFor(solver, hessian);
+  setup.riccati_threads = solver == "riccati" || solver == "rti" ? 1 : 0;  // RiccatiOptions'
   setup.plan = &plan;
   const nlohmann::json summary = solveSummary(c, ol, chk, setup);
   SolveOutcome out;
@@ -155,6 +156,9 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"solver", solver},
       {"hessian",
        solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
+      // One thread (RiccatiOptions' default): the module's callers run flights side by side.
+      {"riccati_threads",
+       solver == "riccati" || solver == "rti" ? nlohmann::json(1) : nlohmann::json(nullptr)},
       {"delay", delay},
       {"presolve", presolve},
       {"rti_theta", rtiThetaJson(solver, *s)},

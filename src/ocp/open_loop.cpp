@@ -19,6 +19,8 @@ OpenLoopSolution solveOpenLoop(const Course& course, const OcpOptions& options,
 nlohmann::json solveSummary(const Course& c, const OpenLoopSolution& ol, const SolutionCheck& chk,
                             const SolveSetup& setup) {
   const SolveResult& r = ol.result;
+  const nlohmann::json threads =
+      setup.riccati_threads > 0 ? nlohmann::json(setup.riccati_threads) : nlohmann::json(nullptr);
   nlohmann::json s{{"status", std::string(toString(r.status))},
                    {"success", r.converged() && chk.ok()},
                    {"iterations", r.iterations},
@@ -28,6 +30,7 @@ nlohmann::json solveSummary(const Course& c, const OpenLoopSolution& ol, const S
                    {"max_constraint_violation", r.max_constraint_violation},
                    {"solver", setup.solver},
                    {"hessian", setup.hessian},
+                   {"riccati_threads", threads},
                    {"solver_status", r.solver_status},
                    {"course", c.name},
                    {"horizon", ol.trajectory.intervals()},

@@ -87,6 +87,28 @@ grep -q '"estimate": "rotors"' "$tmp/rotor/summary.json" || { echo "FAIL: summar
 grep -q ',rti_step,' "$tmp/rti/steps.csv" || { echo "FAIL: no RTI step in steps.csv"; fail=1; }
 grep -q '"rti_theta": "updated"' "$tmp/rti/summary.json" || { echo "FAIL: summary.json does not name RTI's θ̂"; fail=1; }
 grep -q '"rti_theta": null' "$tmp/f/summary.json" || { echo "FAIL: rti_theta is not null for riccati"; fail=1; }
+# The Riccati solver's threads: by default the cores the process may run on (at most 2), 1 when
+# pinned to one core, as --riccati threads=T says; the same flight, bit for bit, either way.
+cores=$(nproc); want=$(( cores >= 2 ? 2 : 1 ))
+"$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --no-report --out "$tmp/t1" --riccati threads=1 > /dev/null 2>&1
+grep -q "\"riccati_threads\": $want," "$tmp/f/summary.json" || { echo "FAIL: the default threads are not $want on $cores cores"; fail=1; }
+grep -q '"riccati_threads": 1,' "$tmp/t1/summary.json" || { echo "FAIL: threads=1 not recorded"; fail=1; }
+cmp -s "$tmp/f/plant.csv" "$tmp/t1/plant.csv" || { echo "FAIL: one thread and the default flew different flights"; fail=1; }
+if command -v taskset > /dev/null; then
+  taskset -c 0 "$Q" fly "$C/default.json" --no-report --out "$tmp/pinned" > "$tmp/pinned.txt" 2>&1
+  grep -q '"riccati_threads": 1,' "$tmp/pinned/summary.json" || { echo "FAIL: pinned to one core, not one thread"; fail=1; }
+  grep -q "exact Hessian, 1 thread," "$tmp/pinned.txt" || { echo "FAIL: fly does not print its threads"; fail=1; }
+fi
+grep -q '"riccati_threads": null,' "$tmp/sqp/summary.json" || { echo "FAIL: riccati_threads is not null for sqp"; fail=1; }
+# Two verify jobs on two cores: one thread each.
+"$Q" verify --runs 2 --obstacles 1 --jobs 2 --out "$tmp/jobs.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify --jobs 2"; fail=1; }
+python3 - "$tmp/jobs.jsonl" "$cores" <<'PY' || fail=1
+import json, sys
+want = min(2, max(1, int(sys.argv[2]) // 2))
+for l in open(sys.argv[1]):
+    t = json.loads(l)["batch"]["riccati_threads"]
+    assert t == want, f"FAIL: verify --jobs 2 on {sys.argv[2]} cores ran {t} threads per flight"
+PY
 # A verify run's replay command flies it again, bit for bit, with the controller's options.
 "$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
 python3 - "$tmp/replay.jsonl" "$Q" "$tmp/replay" <<'PY' || fail=1

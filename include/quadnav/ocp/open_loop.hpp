@@ -26,6 +26,7 @@ OpenLoopSolution solveOpenLoop(const Course& course, const OcpOptions& options,
 struct SolveSetup {
   std::string solver = "riccati";
   std::string hessian = "exact";
+  int riccati_threads = 0;  ///< the Riccati solver's threads (0: a solver without them)
   std::string guess = "astar";
   double effort_weight = OcpOptions{}.effort_weight;
   const PlanResult* plan = nullptr;  ///< the A* result behind the guess, if any
