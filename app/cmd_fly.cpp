@@ -89,7 +89,6 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.control = {{"solver", a.control.solver},
                    {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
                                                            : nlohmann::json(nullptr)},
-                   {"riccati_threads", riccatiThreadsJson(a.control)},
                    {"delay", a.control.delay},
                    {"presolve", a.control.presolve},
                    {"rti_theta", rtiThetaJson(a.control.solver, solver)},
@@ -239,7 +238,8 @@ int runFly(FlyArgs a) {
   std::fflush(stdout);
   opt.progress = progressLine();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
-  const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, *solver, plan_s));
+  nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, *solver, plan_s));
+  summary["compute"]["riccati_threads"] = riccatiThreadsJson(a.control);  // this machine's
   printFlight(c, a, opt, r, summary, plan_s);
   writeFlightFiles(a.out, c, r, plan, summary);
   if (assets && r.steps.empty()) {

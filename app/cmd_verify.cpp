@@ -96,7 +96,6 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
               {"perturb", a.perturb},
               {"noise", a.noise},
               {"solver", a.control.solver},
-              {"riccati_threads", riccatiThreadsJson(a.control)},
               {"delay", a.control.delay},
               {"presolve", a.control.presolve},
               {"faults", faultsJson(a.control)},
@@ -147,7 +146,8 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
                      {"feedback_p99_s", percentile(fb, 0.99)},
                      {"fallbacks", r.fallbacks},
                      {"deadline_misses", r.deadline_misses},
-                     {"presolve_s", r.presolve_s}};
+                     {"presolve_s", r.presolve_s},
+                     {"riccati_threads", riccatiThreadsJson(a.control)}};
   return line;
 }
 

@@ -156,9 +156,6 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       {"solver", solver},
       {"hessian",
        solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
-      // One thread (RiccatiOptions' default): the module's callers run flights side by side.
-      {"riccati_threads",
-       solver == "riccati" || solver == "rti" ? nlohmann::json(1) : nlohmann::json(nullptr)},
       {"delay", delay},
       {"presolve", presolve},
       {"rti_theta", rtiThetaJson(solver, *s)},
@@ -210,7 +207,11 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       out.steps[py::str(cols[col])] = a;
     }
   }
-  out.summary = toPython(flightSummary(c, r, setup));
+  nlohmann::json summary = flightSummary(c, r, setup);
+  // One thread (RiccatiOptions' default): the module's callers run flights side by side.
+  summary["compute"]["riccati_threads"] =
+      solver == "riccati" || solver == "rti" ? nlohmann::json(1) : nlohmann::json(nullptr);
+  out.summary = toPython(summary);
   return out;
 }
 

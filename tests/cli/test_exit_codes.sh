@@ -91,22 +91,23 @@ grep -q '"rti_theta": null' "$tmp/f/summary.json" || { echo "FAIL: rti_theta is 
 # pinned to one core, as --riccati threads=T says; the same flight, bit for bit, either way.
 cores=$(nproc); want=$(( cores >= 2 ? 2 : 1 ))
 "$Q" fly "$C/rotated.json" --perturb 0.2 --seed 3 --no-report --out "$tmp/t1" --riccati threads=1 > /dev/null 2>&1
-grep -q "\"riccati_threads\": $want," "$tmp/f/summary.json" || { echo "FAIL: the default threads are not $want on $cores cores"; fail=1; }
-grep -q '"riccati_threads": 1,' "$tmp/t1/summary.json" || { echo "FAIL: threads=1 not recorded"; fail=1; }
+threads() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["compute"]["riccati_threads"])' "$1"; }
+[ "$(threads "$tmp/f/summary.json")" = "$want" ] || { echo "FAIL: the default threads are not $want on $cores cores"; fail=1; }
+[ "$(threads "$tmp/t1/summary.json")" = 1 ] || { echo "FAIL: threads=1 not recorded"; fail=1; }
 cmp -s "$tmp/f/plant.csv" "$tmp/t1/plant.csv" || { echo "FAIL: one thread and the default flew different flights"; fail=1; }
 if command -v taskset > /dev/null; then
   taskset -c 0 "$Q" fly "$C/default.json" --no-report --out "$tmp/pinned" > "$tmp/pinned.txt" 2>&1
-  grep -q '"riccati_threads": 1,' "$tmp/pinned/summary.json" || { echo "FAIL: pinned to one core, not one thread"; fail=1; }
+  [ "$(threads "$tmp/pinned/summary.json")" = 1 ] || { echo "FAIL: pinned to one core, not one thread"; fail=1; }
   grep -q "exact Hessian, 1 thread," "$tmp/pinned.txt" || { echo "FAIL: fly does not print its threads"; fail=1; }
 fi
-grep -q '"riccati_threads": null,' "$tmp/sqp/summary.json" || { echo "FAIL: riccati_threads is not null for sqp"; fail=1; }
+python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["riccati_threads"] is None' "$tmp/sqp/summary.json" || { echo "FAIL: solve's riccati_threads is not null for sqp"; fail=1; }
 # Two verify jobs on two cores: one thread each.
 "$Q" verify --runs 2 --obstacles 1 --jobs 2 --out "$tmp/jobs.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify --jobs 2"; fail=1; }
 python3 - "$tmp/jobs.jsonl" "$cores" <<'PY' || fail=1
 import json, sys
 want = min(2, max(1, int(sys.argv[2]) // 2))
 for l in open(sys.argv[1]):
-    t = json.loads(l)["batch"]["riccati_threads"]
+    t = json.loads(l)["compute"]["riccati_threads"]
     assert t == want, f"FAIL: verify --jobs 2 on {sys.argv[2]} cores ran {t} threads per flight"
 PY
 # A verify run's replay command flies it again, bit for bit, with the controller's options.

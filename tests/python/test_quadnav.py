@@ -61,15 +61,6 @@ def test_solve_gives_states_inputs_and_the_summary_of_quadnav_solve():
         quadnav.solve(c, solver="sqpx")
 
 
-def same_control(program, module):
-    """The controller's set-up of a program's flight and the module's, but for the Riccati
-    solver's threads: the module's take one (its callers run flights in parallel), the program's
-    the cores it may run on; the flights are the same, bit for bit, either way."""
-    a, b = dict(program["control"]), dict(module["control"])
-    assert b.pop("riccati_threads") == 1 and a.pop("riccati_threads") >= 1
-    return a == b
-
-
 def test_fly_matches_the_program_bit_for_bit(tmp_path):
     c = quadnav.load_course(COURSE)
     r = quadnav.fly(c, perturb=0.2, seed=3, noise="default", solver="riccati")
@@ -86,9 +77,12 @@ def test_fly_matches_the_program_bit_for_bit(tmp_path):
     assert np.array_equal(program, r.plant)  # bit for bit
     summary = json.loads((tmp_path / "summary.json").read_text())
     for key in ("success", "failures", "reached_at_s", "min_clearance_m", "effort",
-                "params_true", "params_estimated", "identifiable", "seed"):
+                "params_true", "params_estimated", "identifiable", "control", "seed"):
         assert summary[key] == r.summary[key], key
-    assert same_control(summary, r.summary)
+    # The module's Riccati solver takes one thread (its callers run flights side by side), the
+    # program's the cores it may run on: the same flight, bit for bit, either way.
+    assert r.summary["compute"]["riccati_threads"] == 1
+    assert summary["compute"]["riccati_threads"] >= 1
 
 
 def test_the_real_time_iteration_reports_its_phases():
@@ -125,7 +119,7 @@ def test_a_presolved_flight_matches_the_program(tmp_path):
         program = np.array([[float(v) for v in row] for row in list(csv.reader(f))[1:]])
     assert np.array_equal(program, r.plant)  # bit for bit
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert same_control(summary, r.summary) and summary["control"]["presolve"] == 80
+    assert summary["control"] == r.summary["control"] and summary["control"]["presolve"] == 80
 
 
 def test_flights_run_in_parallel_threads():
