@@ -234,9 +234,9 @@ int runVerify(const VerifyArgs& a) {
   for (int i = 0; i < a.runs; ++i)
     if (i % shards == shard) todo.push_back(i);
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
-  // The runs' controllers share the cores with the jobs beside them (riccatiThreads).
+  // The runs' controllers take one thread each by default (riccatiThreads).
   VerifyArgs run_args = a;
-  run_args.control.parallel_flights = jobs;
+  run_args.control.batch_run = true;
   const bool tty = isatty(STDERR_FILENO);
   std::vector<json> lines;
   int done = 0, ok = 0;

@@ -154,7 +154,7 @@ int availableCores() {
 // The Riccati solver's options from --riccati, with the threads' default of riccatiThreads().
 RiccatiOptions riccatiOptions(const ControlArgs& a) {
   RiccatiOptions o;
-  o.threads = std::clamp(availableCores() / std::max(1, a.parallel_flights), 1, 2);
+  o.threads = a.batch_run ? 1 : std::clamp(availableCores(), 1, 2);
   for (const auto& kv : a.riccati) setRiccatiOption(o, kv);
   return o;
 }

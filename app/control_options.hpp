@@ -42,9 +42,9 @@ struct ControlArgs {
   double dropout = 0.0;               ///< probability of a lost measurement
   std::vector<std::string> estimate;  ///< operating conditions the EKF estimates: rotors, wind
   std::string log_level = "warning";
-  /// Flights run at the same time (verify's --jobs): the Riccati solver's default threads
-  /// share the cores among them.
-  int parallel_flights = 1;
+  /// A batch's run (verify): one Riccati thread by default, as its jobs fill the cores (and a
+  /// Slurm task's CPUs are not always its affinity mask).
+  bool batch_run = false;
 };
 
 /// Registers the options on a subcommand (`with_mpc` adds the horizon and warm-start ones).
@@ -56,9 +56,9 @@ std::string hessianFor(const ControlArgs& a);
 void applyLogLevel(const ControlArgs& a);
 IpoptSettings ipoptSettings(const ControlArgs& a);
 /// The Riccati solver's threads (its `threads` option, which RTI's first full solve takes too):
-/// `--riccati threads=T` if given, otherwise the cores this process may run on (its CPU
-/// affinity) divided by the flights run at once, at least 1 and at most 2 (docs/ocp.md); 0 for
-/// ipopt and sqp, which have none.
+/// `--riccati threads=T` if given, otherwise 1 in a batch's run and, for solve and fly, the
+/// cores this process may run on (its CPU affinity), at least 1 and at most 2 (docs/ocp.md); 0
+/// for ipopt and sqp, which have none.
 int riccatiThreads(const ControlArgs& a);
 /// riccatiThreads() as summary.json and verify's lines record it (null for 0).
 nlohmann::json riccatiThreadsJson(const ControlArgs& a);

@@ -101,14 +101,15 @@ if command -v taskset > /dev/null; then
   grep -q "exact Hessian, 1 thread," "$tmp/pinned.txt" || { echo "FAIL: fly does not print its threads"; fail=1; }
 fi
 python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["riccati_threads"] is None' "$tmp/sqp/summary.json" || { echo "FAIL: solve's riccati_threads is not null for sqp"; fail=1; }
-# Two verify jobs on two cores: one thread each.
-"$Q" verify --runs 2 --obstacles 1 --jobs 2 --out "$tmp/jobs.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify --jobs 2"; fail=1; }
-python3 - "$tmp/jobs.jsonl" "$cores" <<'PY' || fail=1
+# A batch's runs: one thread each, even with one job, unless --riccati threads=T.
+"$Q" verify --runs 2 --obstacles 1 --jobs 1 --out "$tmp/jobs.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify --jobs 1"; fail=1; }
+"$Q" verify --runs 1 --obstacles 1 --riccati threads=2 --out "$tmp/jobs2.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify threads=2"; fail=1; }
+python3 - "$tmp/jobs.jsonl" "$tmp/jobs2.jsonl" <<'PY' || fail=1
 import json, sys
-want = min(2, max(1, int(sys.argv[2]) // 2))
-for l in open(sys.argv[1]):
-    t = json.loads(l)["compute"]["riccati_threads"]
-    assert t == want, f"FAIL: verify --jobs 2 on {sys.argv[2]} cores ran {t} threads per flight"
+for f, want in ((sys.argv[1], 1), (sys.argv[2], 2)):
+    for l in open(f):
+        t = json.loads(l)["compute"]["riccati_threads"]
+        assert t == want, f"FAIL: a verify run took {t} threads, not {want}"
 PY
 # A verify run's replay command flies it again, bit for bit, with the controller's options.
 "$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
