@@ -86,6 +86,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.input_noise = a.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
+  setup.riccati_threads = riccatiThreads(a.control);
   setup.control = {{"solver", a.control.solver},
                    {"hessian", a.control.solver != "ipopt" ? nlohmann::json(hessianFor(a.control))
                                                            : nlohmann::json(nullptr)},
@@ -238,8 +239,7 @@ int runFly(FlyArgs a) {
   std::fflush(stdout);
   opt.progress = progressLine();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
-  nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, *solver, plan_s));
-  summary["compute"]["riccati_threads"] = riccatiThreadsJson(a.control);  // this machine's
+  const nlohmann::json summary = flightSummary(c, r, flightSetup(a, opt, *solver, plan_s));
   printFlight(c, a, opt, r, summary, plan_s);
   writeFlightFiles(a.out, c, r, plan, summary);
   if (assets && r.steps.empty()) {

@@ -161,7 +161,7 @@ RiccatiOptions riccatiOptions(const ControlArgs& a) {
 }  // namespace
 
 int riccatiThreads(const ControlArgs& a) {
-  if (a.solver != "riccati" && a.solver != "rti") return 0;
+  if (!takesRiccatiOptions(a.solver)) return 0;
   try {
     return riccatiOptions(a).threads;
   } catch (const std::invalid_argument& e) {
@@ -175,7 +175,7 @@ nlohmann::json riccatiThreadsJson(const ControlArgs& a) {
 }
 
 std::unique_ptr<OcpSolver> makeSolver(const ControlArgs& a) {
-  if (!a.riccati.empty() && a.solver != "riccati" && a.solver != "rti")
+  if (!a.riccati.empty() && !takesRiccatiOptions(a.solver))
     throw UsageError("--riccati applies to --solver riccati (and rti's first solve), not " +
                      a.solver);
   if (!a.ipopt.empty() && a.solver != "ipopt")

@@ -101,7 +101,7 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
   SolveSetup setup;
   setup.solver = solver;
   setup.hessian = hessianFor(solver, hessian);
-  setup.riccati_threads = solver == "riccati" || solver == "rti" ? 1 : 0;  // RiccatiOptions'
+  setup.riccati_threads = takesRiccatiOptions(solver) ? RiccatiOptions{}.threads : 0;
   setup.plan = &plan;
   const nlohmann::json summary = solveSummary(c, ol, chk, setup);
   SolveOutcome out;
@@ -152,6 +152,8 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.input_noise = input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
+  // RiccatiOptions' one thread: the module's callers run flights side by side.
+  setup.riccati_threads = takesRiccatiOptions(solver) ? RiccatiOptions{}.threads : 0;
   setup.control = {
       {"solver", solver},
       {"hessian",
@@ -207,11 +209,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
       out.steps[py::str(cols[col])] = a;
     }
   }
-  nlohmann::json summary = flightSummary(c, r, setup);
-  // One thread (RiccatiOptions' default): the module's callers run flights side by side.
-  summary["compute"]["riccati_threads"] =
-      solver == "riccati" || solver == "rti" ? nlohmann::json(1) : nlohmann::json(nullptr);
-  out.summary = toPython(summary);
+  out.summary = toPython(flightSummary(c, r, setup));
   return out;
 }
 

@@ -9,6 +9,10 @@ std::string defaultHessian(const std::string& solver) {
   return solver == "rti" ? "gauss-newton" : "exact";
 }
 
+bool takesRiccatiOptions(const std::string& solver) {
+  return solver == "riccati" || solver == "rti";
+}
+
 std::unique_ptr<OcpSolver> makeOcpSolver(const std::string& solver, const std::string& hessian,
                                          RiccatiOptions riccati, SqpOptions sqp,
                                          IpoptSettings ipopt) {

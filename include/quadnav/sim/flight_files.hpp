@@ -21,6 +21,7 @@ struct FlightSetup {
   double planner_s = 0.0;  ///< A* time, added to the compute total
   nlohmann::json control;  ///< the controller's settings (solver, hessian, delay, …)
   int plant_substeps = 10;
+  int riccati_threads = 0;  ///< the Riccati solver's threads, compute.riccati_threads (0: null)
 };
 
 /// summary.json's control.rti_theta: "prior" or "updated" for `--solver rti` (the θ̂ its

@@ -12,6 +12,10 @@ namespace quadnav {
 /// The Hessian a solver uses unless one is named: "gauss-newton" for rti (its steps), else "exact".
 std::string defaultHessian(const std::string& solver);
 
+/// Whether `solver` runs the Riccati interior point and so takes RiccatiOptions: riccati, and
+/// rti (its full solves).
+bool takesRiccatiOptions(const std::string& solver);
+
 /// The solver `solver` (riccati, ipopt, sqp or rti). `hessian` ("exact" or "gauss-newton"; empty
 /// for defaultHessian) replaces the Hessian option of `riccati` for the Riccati solver and of `sqp`
 /// for SQP and RTI's steps; RTI's full solves take `riccati` with the exact Hessian. Throws
