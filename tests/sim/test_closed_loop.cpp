@@ -195,15 +195,19 @@ TEST(ClosedLoop, AFailedRtiQpIsHandledAsAnyFailedSolve) {
   EXPECT_TRUE(q.verdict.success);
 }
 
-// The QP iterations of an RTI flight's warm steps with options `o` (Gauss–Newton, as `fly
-// --solver rti`); the flight must succeed.
+// The QP iterations of RTI's warm steps (Gauss–Newton, as `fly --solver rti`) with options `o`,
+// summed over the flights of seeds 1–5 (one flight's count moves with the last bits of its
+// arithmetic: docs/benchmarks.md); every flight must succeed.
 int rtiWarmQpIterations(const Course& c, SqpOptions o) {
   o.hessian = HessianApproximation::kGaussNewton;
-  RtiSolver rti(o);
-  const FlightResult r = flyClosedLoop(c, perturbed(c, 1), astarGuess(c), ClosedLoopOptions{}, rti);
-  EXPECT_TRUE(r.verdict.success);
   int sum = 0;
-  for (std::size_t k = 1; k < r.steps.size(); ++k) sum += r.steps[k].qp_iterations;
+  for (int seed = 1; seed <= 5; ++seed) {
+    RtiSolver rti(o);
+    const FlightResult r =
+        flyClosedLoop(c, perturbed(c, seed), astarGuess(c), ClosedLoopOptions{}, rti);
+    EXPECT_TRUE(r.verdict.success) << "seed " << seed;
+    for (std::size_t k = 1; k < r.steps.size(); ++k) sum += r.steps[k].qp_iterations;
+  }
   return sum;
 }
 
@@ -219,9 +223,9 @@ void expectFewerQpIterations(const char* course, const SqpOptions& fewer, const 
 // RTI's warm QPs start their slacks at least qp_warm_floor / 10 inside the orthant, and up to
 // qp_warm_floor after a long step: without the damping the flyover's plan swings by a metre
 // from step to step, and at a floor of 1e-4 its QPs were blocked at the boundary (2388 QP
-// iterations against 1466). Dropping Mehrotra's corrector when a QP stalls rescues part of
-// those: 1891 against 1384 in the native build, 1647 against 1381 in the portable one; since
-// the first solve's μ is probed (another first plan), 1699 against 1441 and 1584 against 1446.
+// iterations against 1466, seed 1). Dropping Mehrotra's corrector when a QP stalls rescues part
+// of those: over seeds 1–5, 10131 against 7982 (seed by seed 0.78–0.87 of it; on seed 1 alone a
+// change of rounding once brought it to 0.97).
 TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
   SqpOptions low, standard_floor;
   low.rti_damping = standard_floor.rti_damping = 0.0;
@@ -231,7 +235,7 @@ TEST(ClosedLoop, RtiQpsStartedInsideTheirOrthantTakeFewerIterations) {
 
 // RTI's warm slacks start as far inside as the last step reached (qp_warm_step), and every
 // pair at t·z ≥ qp_warm_floor²: after the small steps of narrow10, fewer QP iterations than
-// with every slack at least qp_warm_floor inside.
+// with every slack at least qp_warm_floor inside (1357 against 1600 over seeds 1–5).
 TEST(ClosedLoop, RtiQpsStartedNearTheLastStepTakeFewerIterations) {
   SqpOptions fixed;
   fixed.qp_warm_step = 0.0;
@@ -239,7 +243,7 @@ TEST(ClosedLoop, RtiQpsStartedNearTheLastStepTakeFewerIterations) {
 }
 
 // RTI's damping (rti_damping): without it the flyover's plan swings from step to step, and its
-// QPs take more iterations.
+// QPs take more iterations (2356 against 7982 over seeds 1–5).
 TEST(ClosedLoop, RtiQpsWithTheDampingTakeFewerIterations) {
   SqpOptions free;
   free.rti_damping = 0.0;
@@ -249,7 +253,7 @@ TEST(ClosedLoop, RtiQpsWithTheDampingTakeFewerIterations) {
 // RTI's QPs leave out the rows far from their bounds (rti_screen): on the maze's 27 obstacles
 // the flight succeeds, its QPs taking no more iterations than with every row kept. (Fewer, until
 // the warm start raised a far row's multiplier only to qp_warm_floor² / t: what leaving rows out
-// saves now is each iteration's time, docs/benchmarks.md.)
+// saves now is each iteration's time, docs/benchmarks.md; 1664 against 1667 over seeds 1–5.)
 TEST(ClosedLoop, RtiQpsWithFarRowsLeftOutTakeNoMoreIterations) {
   const Course c = bundledCourse("maze");
   SqpOptions every_row;
