@@ -120,6 +120,22 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
   }
 }
 
+void Iterate::resetMultipliers(double mu) {
+  for (int k = 0; k <= N_; ++k) {
+    Stage& s = st_[k];
+    s.lambda.setZero();
+    s.y.head(s.m).setZero();
+    for (int i = 0; i < kNw; ++i) {
+      s.zl[i] = s.has_lo[i] ? mu / (s.w[i] - s.lo[i]) : 0.0;
+      s.zu[i] = s.has_hi[i] ? mu / (s.hi[i] - s.w[i]) : 0.0;
+    }
+    for (int i = 0; i < s.m; ++i) {
+      s.vl[i] = s.row_lo[i] ? mu / (s.s[i] - s.rl[i]) : 0.0;
+      s.vu[i] = s.row_hi[i] ? mu / (s.ru[i] - s.s[i]) : 0.0;
+    }
+  }
+}
+
 double Iterate::predict(const StageOcp& ocp, const std::vector<RiccatiStep>& step, int n,
                         double push) {
   // One α for the whole step (clipping each variable at its bound instead, the direction lost,

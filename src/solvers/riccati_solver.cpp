@@ -133,6 +133,10 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
     o.max_soc = ot::wholeNumber(flag, kv, 0);
     return;
   }
+  if (key == "multiplier_resets") {
+    o.multiplier_resets = ot::wholeNumber(flag, kv, 0);
+    return;
+  }
   if (key == "threads") {
     o.threads = ot::wholeNumber(flag, kv, 1);
     if (o.threads > kMaxThreads)
@@ -143,7 +147,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   throw std::invalid_argument(
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
-      "acceptable_tol, acceptable_iter, max_soc, mu_init, warm_mu_init, "
+      "acceptable_tol, acceptable_iter, max_soc, multiplier_resets, mu_init, warm_mu_init, "
       "bound_push, warm_bound_push, constr_mult_init, constr_mult_init_max, "
       "warm_max_infeasibility, warm_predictor, predictor_radius, "
       "screen, screen_radius, slack_reset, mu_strategy, "
@@ -499,7 +503,20 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
           it.evaluate(ocp, o.hessian) && it.errors(mu).scaledMu <= (1.0 - 1e-4) * e.scaledMu;
       if (!better) {
         it = ws.backup;
-        return finish(SolveStatus::kFailure, "line_search_failed");
+        // Neither a step nor the soft restoration: the multipliers are what misleads (after
+        // the least-squares ones of a cold start, the forest's Hessian needed δ up to 45 and
+        // the steps shrank to 2e-5). Go on from the point with a cold start's multipliers.
+        if (stats_.multiplier_resets >= o.multiplier_resets)
+          return finish(SolveStatus::kFailure, "line_search_failed");
+        ++stats_.multiplier_resets;
+        it.resetMultipliers(mu);
+        if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
+        ws.filter.clear();
+        delta = delta_last = 0.0;
+        alpha_pr = alpha_du = 0.0;  // (logged: no step)
+        ls = 0;
+        if (debug) log::debug("riccati: line search failed: multipliers reset at the point");
+        continue;
       }
       ++stats_.soft_restorations;
       ls = -ls;  // logged negative: a soft-restoration step

@@ -239,6 +239,30 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
   EXPECT_TRUE(chk.ok()) << "collision free " << chk.clearance.collisionFree();
 }
 
+// On the forest (76 obstacles) the solve alone from the least-squares multipliers reaches a
+// point where neither a step nor IPOPT's soft restoration helps (iteration 11, its Hessian
+// regularised by δ ≈ 45): it goes on from there with a cold start's multipliers and converges
+// near IPOPT's optimum (0.631034 against 0.631153 at the defaults; the same 0.623907 at 1e-8).
+// Without the reset it fails.
+TEST(RiccatiSolver, AFailedLineSearchGoesOnWithResetMultipliers) {
+  const Course c = bundledCourse("forest");
+  const Trajectory g = astarGuess(c);
+  RiccatiSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, g, solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_GE(solver.statistics().multiplier_resets, 1);
+  EXPECT_LT(s.result.max_constraint_violation, 1e-3);
+  EXPECT_NEAR(s.result.objective, 0.631153, 0.02 * 0.631153);  // IPOPT's, docs/ocp.md's 2 %
+  EXPECT_TRUE(checkSolution(c, s.trajectory, c.vehicle.params, 0.0).ok());
+  RiccatiOptions none;
+  setRiccatiOption(none, "multiplier_resets=0");
+  RiccatiSolver plain(none);
+  const OpenLoopSolution f = solveOpenLoop(c, OcpOptions{}, g, plain, 200);
+  EXPECT_EQ(f.result.status, SolveStatus::kFailure);
+  EXPECT_EQ(f.result.solver_status, "line_search_failed");
+  EXPECT_EQ(plain.statistics().multiplier_resets, 0);
+}
+
 // At tight tolerances both solvers reach the same optimum on every bundled course.
 class RiccatiVersusIpopt : public ::testing::TestWithParam<const char*> {};
 
@@ -520,6 +544,10 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   setRiccatiOption(o, "max_soc=4");
   EXPECT_EQ(o.max_soc, 4);
   EXPECT_NE(message("max_soc=1.5").find("whole number"), std::string::npos);
+  EXPECT_EQ(o.multiplier_resets, 2);
+  setRiccatiOption(o, "multiplier_resets=0");
+  EXPECT_EQ(o.multiplier_resets, 0);
+  EXPECT_NE(message("multiplier_resets=-1").find("multiplier_resets=-1"), std::string::npos);
   setRiccatiOption(o, "mu_strategy=probing");
   EXPECT_EQ(o.mu_strategy, MuStrategy::kProbing);
   setRiccatiOption(o, "mu_strategy=monotone");
