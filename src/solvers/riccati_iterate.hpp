@@ -100,9 +100,10 @@ class Iterate {
   /// largest α ≤ 1 that keeps w a fraction 0.99 inside its bounds — and sets the rows' slacks
   /// from their new values as initialise() does (pushed `push` inside). Returns α.
   double predict(const StageOcp& ocp, const std::vector<RiccatiStep>& step, int n, double push);
-  /// The multipliers of a cold start at the current point: λ and y zero, each bound's and
-  /// slack's μ over its distance (the point, the rows kept and left out stay).
-  void resetMultipliers(double mu);
+  /// A cold start at the current point: the variables and slacks pushed `push` inside their
+  /// bounds as initialise() pushes them, λ and y zero, each bound's and slack's multiplier μ
+  /// over its distance (the rows kept and left out stay). Call evaluate() after it.
+  void restartCold(const StageOcp& ocp, double mu, double push);
   /// Puts back the rows left out (setScreen) that the step to w + αΔw could bring within
   /// `margin`·R of their bounds (α = 0: the point as it is): their slacks from their values
   /// pushed `push` inside, multipliers centred on μ. Returns how many.

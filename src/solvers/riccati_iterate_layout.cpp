@@ -120,9 +120,14 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
   }
 }
 
-void Iterate::resetMultipliers(double mu) {
+void Iterate::restartCold(const StageOcp& ocp, double mu, double push) {
   for (int k = 0; k <= N_; ++k) {
     Stage& s = st_[k];
+    for (int i = 0; i < kNw; ++i)
+      if (s.free[i]) s.w[i] = pushInside(s.w[i], s.lo[i], s.hi[i], s.has_lo[i], s.has_hi[i], push);
+    ocp.rowValues(k, s.w, s.c.data(), s.kept.data(), static_cast<int>(s.kept.size()));
+    for (int i = 0; i < s.m; ++i)
+      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
     s.lambda.setZero();
     s.y.head(s.m).setZero();
     for (int i = 0; i < kNw; ++i) {

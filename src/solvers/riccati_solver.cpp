@@ -505,17 +505,17 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
         it = ws.backup;
         // Neither a step nor the soft restoration: the multipliers are what misleads (after
         // the least-squares ones of a cold start, the forest's Hessian needed δ up to 45 and
-        // the steps shrank to 2e-5). Go on from the point with a cold start's multipliers.
+        // the steps shrank to 2e-5). Start cold again from the point.
         if (stats_.multiplier_resets >= o.multiplier_resets)
           return finish(SolveStatus::kFailure, "line_search_failed");
         ++stats_.multiplier_resets;
-        it.resetMultipliers(mu);
+        it.restartCold(ocp, mu, o.bound_push);
         if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
         ws.filter.clear();
         delta = delta_last = 0.0;
         alpha_pr = alpha_du = 0.0;  // (logged: no step)
         ls = 0;
-        if (debug) log::debug("riccati: line search failed: multipliers reset at the point");
+        if (debug) log::debug("riccati: line search failed: restarted cold from the point");
         continue;
       }
       ++stats_.soft_restorations;

@@ -241,9 +241,9 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
 
 // On the forest (76 obstacles) the solve alone from the least-squares multipliers reaches a
 // point where neither a step nor IPOPT's soft restoration helps (iteration 11, its Hessian
-// regularised by δ ≈ 45): it goes on from there with a cold start's multipliers and converges
-// near IPOPT's optimum (0.631034 against 0.631153 at the defaults; the same 0.623907 at 1e-8).
-// Without the reset it fails.
+// regularised by δ ≈ 45): it starts cold again from there and converges within 2 % of IPOPT's
+// optimum (0.627703 against 0.631153 at the defaults; the same 0.623907 at 1e-8). Without the
+// restart it fails.
 TEST(RiccatiSolver, AFailedLineSearchGoesOnWithResetMultipliers) {
   const Course c = bundledCourse("forest");
   const Trajectory g = astarGuess(c);

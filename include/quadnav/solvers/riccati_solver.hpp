@@ -58,10 +58,9 @@ struct RiccatiOptions {
   /// corrected for the constraints' curvature. Only in solves that leave no obstacle row out.
   int max_soc = 0;
   /// When the line search fails and IPOPT's soft restoration step does not help either, the
-  /// solve goes on from the point it reached with a cold start's multipliers (λ, y zero; the
-  /// bounds' and slacks' μ/d), at most this many times per solve; then it ends with
-  /// `line_search_failed` (`multiplier_resets=R`; 0: at once, as IPOPT without its
-  /// restoration phase).
+  /// solve starts cold again from the point it reached (pushed inside its bounds; λ, y zero; the
+  /// bounds' and slacks' multipliers μ/d), at most this many times per solve; then it ends with
+  /// `line_search_failed` (`multiplier_resets=R`; 0: at once).
   int multiplier_resets = 2;
   /// A warm start whose primal infeasibility (max |defect|, |c − s|) is above this is solved
   /// cold from its primal point (SolveResult::restarted_cold); 1e20: never.
@@ -107,7 +106,7 @@ struct RiccatiStatistics {
   int rows_left_out = 0;   ///< obstacle rows left out at the start (RiccatiOptions::screen)
   int rows_admitted = 0;   ///< of them, put back during the solve
   int second_order_corrections = 0;  ///< corrected steps tried (RiccatiOptions::max_soc)
-  int multiplier_resets = 0;         ///< multipliers reset after a failed line search
+  int multiplier_resets = 0;         ///< cold restarts after a failed line search
 };
 
 class RiccatiSolver : public OcpSolver {
