@@ -35,6 +35,7 @@ struct FlyArgs {
   std::uint64_t seed = 1;
   std::string noise = "default";
   double input_noise = 0.0;
+  double ekf_input_noise = -1.0;  // < 0: input_noise
   bool no_estimator = false;
   bool no_report = false;
   ControlArgs control;
@@ -57,6 +58,7 @@ ClosedLoopOptions flightOptions(const FlyArgs& a) {
   applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
   opt.input_noise = a.input_noise;
+  opt.ekf.input_noise = a.ekf_input_noise >= 0.0 ? a.ekf_input_noise : a.input_noise;
   opt.seed = a.seed;
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
@@ -84,6 +86,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.seed = a.seed;
   setup.noise = a.noise;
   setup.input_noise = a.input_noise;
+  setup.ekf_input_noise = opt.ekf.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   setup.riccati_threads = riccatiThreads(a.control);
@@ -236,6 +239,9 @@ int runFly(FlyArgs a) {
                   ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
                   : (c.has_true_vehicle ? "course true_vehicle" : "none"),
               static_cast<unsigned long long>(a.seed), a.noise.c_str());
+  if (a.input_noise > 0.0 || opt.ekf.input_noise > 0.0)
+    std::printf("         input noise %.3g N per rotor, the EKF assumes %.3g N\n", a.input_noise,
+                opt.ekf.input_noise);
   std::fflush(stdout);
   opt.progress = progressLine();
   const FlightResult r = flyClosedLoop(c, truth, guess, opt, *solver);
@@ -269,6 +275,9 @@ void addFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--noise", a->noise, "Measurement noise: none, default, or a scale factor K")
       ->capture_default_str();
   cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")
+      ->check(nonNegative());
+  cmd->add_option("--ekf-input-noise", a->ekf_input_noise,
+                  "Std of the thrust disturbance the EKF assumes [N] (default: --input-noise)")
       ->check(nonNegative());
   cmd->add_flag("--no-report", a->no_report, "Do not write report.html and overview.svg");
   cmd->add_flag("--no-estimator", a->no_estimator,

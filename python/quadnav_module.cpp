@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "quadnav/course/course_reader.hpp"
@@ -114,7 +115,8 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
 
 FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std::string& noise,
                   const std::string& solver, const std::string& hessian, const std::string& delay,
-                  double input_noise, bool estimator, double resolution, int presolve) {
+                  double input_noise, bool estimator, double resolution, int presolve,
+                  std::optional<double> ekf_input_noise) {
   if (perturb > 1.0) throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
   if (presolve < 0) throw py::value_error("presolve must be >= 0 (iterations; 0: none)");
   ClosedLoopOptions opt;
@@ -131,6 +133,9 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   }
   if (!(input_noise >= 0.0)) throw py::value_error("input_noise must be >= 0");
   opt.input_noise = input_noise;
+  if (ekf_input_noise && !(*ekf_input_noise >= 0.0))
+    throw py::value_error("ekf_input_noise must be >= 0 (or None: input_noise)");
+  opt.ekf.input_noise = ekf_input_noise ? *ekf_input_noise : input_noise;
   opt.seed = seed;
   opt.use_estimator = estimator;
   const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
@@ -150,6 +155,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.seed = seed;
   setup.noise = noise;
   setup.input_noise = input_noise;
+  setup.ekf_input_noise = opt.ekf.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
   // RiccatiOptions' one thread: the module's callers run flights side by side.
@@ -281,9 +287,11 @@ PYBIND11_MODULE(quadnav, m) {
         py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "",
         py::arg("delay") = "none", py::arg("input_noise") = 0.0, py::arg("estimator") = true,
         py::arg("resolution") = 0.1, py::arg("presolve") = 0,
+        py::arg("ekf_input_noise") = py::none(),
         "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"
         "course's true_vehicle) with the seed's noise, as `quadnav fly` with the same arguments\n"
         "(the same plant trajectory, bit for bit). delay: 'none', 'measured' or a number of\n"
         "steps as a string. presolve: the first step's problem solved before t = 0 with up to\n"
-        "this many iterations (0: none), as `--presolve`.");
+        "this many iterations (0: none), as `--presolve`. ekf_input_noise: the thrust\n"
+        "disturbance the EKF assumes (None: input_noise), as `--ekf-input-noise`.");
 }

@@ -69,6 +69,11 @@ void Ekf::predict(const Input& u) {
   F.topLeftCorner<kNx, kNx>() = Jxu.leftCols<kNx>();
   F.topRightCorner<kNx, kNtheta>() = Jth;
   AugMatrix P = F * P_ * F.transpose() + Q_;
+  if (opt_.input_noise > 0.0) {
+    const auto B = Jxu.rightCols<kNu>();
+    P.topLeftCorner<kNx, kNx>().noalias() +=
+        (opt_.input_noise * opt_.input_noise) * B * B.transpose();
+  }
   if (!inModelDomain(xn) || !P.allFinite()) {
     lost_ = true;
     return;

@@ -100,6 +100,13 @@ if command -v taskset > /dev/null; then
   [ "$(threads "$tmp/pinned/summary.json")" = 1 ] || { echo "FAIL: pinned to one core, not one thread"; fail=1; }
   grep -q "exact Hessian, 1 thread," "$tmp/pinned.txt" || { echo "FAIL: fly does not print its threads"; fail=1; }
 fi
+# The thrust disturbance the EKF assumes: --input-noise's unless --ekf-input-noise, in summary.json.
+assumed() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["estimator"]["input_noise"])' "$1"; }
+expect 0 "the EKF assumes 0.01 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 4 --input-noise 0.01 --no-report --out "$tmp/in1"
+expect 1 "the EKF assumes 0 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 4 --input-noise 0.01 --ekf-input-noise 0 --no-report --out "$tmp/in0"
+[ "$(assumed "$tmp/in1/summary.json")" = 0.01 ] || { echo "FAIL: estimator.input_noise is not --input-noise's"; fail=1; }
+[ "$(assumed "$tmp/in0/summary.json")" = 0.0 ] || { echo "FAIL: --ekf-input-noise 0 not recorded"; fail=1; }
+[ "$(assumed "$tmp/f/summary.json")" = 0.0 ] || { echo "FAIL: the EKF assumes input noise by default"; fail=1; }
 python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["riccati_threads"] is None' "$tmp/sqp/summary.json" || { echo "FAIL: solve's riccati_threads is not null for sqp"; fail=1; }
 # A batch's runs: one thread each, even with one job, unless --riccati threads=T.
 "$Q" verify --runs 2 --obstacles 1 --jobs 1 --out "$tmp/jobs.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify --jobs 1"; fail=1; }
@@ -235,6 +242,7 @@ for sub in check plan solve fly generate verify report; do expect 0 "Usage" -- "
 expect 2 "unknown subcommand 'chek'" -- "$Q" chek "$C/default.json"
 expect 2 "--max-iter: must be a number > 0, got 0" -- "$Q" solve "$C/default.json" --max-iter 0
 expect 2 "--input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --input-noise -1
+expect 2 "--ekf-input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --ekf-input-noise -1
 expect 2 "--terminal-first-node: must be a number > 0, got 0" -- "$Q" verify --runs 1 --terminal-first-node 0
 expect 2 "cannot write into this directory" -- "$Q" fly "$C/default.json" --out /proc/self
 expect 0 "" -- "$Q" fly "$C/default.json" --out "$tmp/again"

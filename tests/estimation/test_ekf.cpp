@@ -96,6 +96,32 @@ TEST(Ekf, LearnsThrustPerMassAndPredictsBetterThanNominal) {
   EXPECT_LT(error(est, 10), 0.5 * error(run.nominal, 10));
 }
 
+// EkfOptions::input_noise adds σ² B Bᵀ to the predicted covariance of the vehicle states, B the
+// step's input Jacobian; the parameters' blocks and the state are those of the filter without it.
+TEST(Ekf, AssumedInputNoiseEntersThePredictionThroughTheInputJacobian) {
+  const Params th = nominalParams();
+  State x = State::Zero();
+  x[2] = -1.0;
+  x[3] = 0.1;
+  x[10] = 0.3;
+  const Input u = hoverInput(th) + Input(0.01, -0.02, 0.0, 0.03);
+  EkfOptions noisy;
+  noisy.input_noise = 0.01;
+  Ekf plain(x, th, EkfOptions{}, 0.1), with(x, th, noisy, 0.1);
+  plain.predict(u);
+  with.predict(u);
+  EXPECT_EQ(with.state(), plain.state());
+  StateJacobian J;
+  discreteStepJacobian(x, u, th, 0.1, J);
+  const Eigen::Matrix<double, kNx, kNx> expected =
+      1e-4 * J.rightCols<kNu>() * J.rightCols<kNu>().transpose();
+  const AugMatrix d = with.covariance() - plain.covariance();
+  EXPECT_LT((d.topLeftCorner<kNx, kNx>() - expected).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_GT(expected.diagonal().maxCoeff(), 1e-6);  // the rates: l/I·σ·h per rotor
+  EXPECT_TRUE(d.rightCols<kNtheta>().isZero());
+  EXPECT_TRUE(d.bottomRows<kNtheta>().isZero());
+}
+
 TEST(Ekf, RejectsNonFiniteMeasurements) {
   Ekf ekf(State::Zero(), nominalParams(), EkfOptions{}, 0.1);
   const State before = ekf.state();

@@ -105,6 +105,16 @@ def test_fly_rejects_bad_options():
         quadnav.fly(c, perturb=2.0)
     with pytest.raises(ValueError, match="presolve"):
         quadnav.fly(c, presolve=-1)
+    with pytest.raises(ValueError, match="ekf_input_noise"):
+        quadnav.fly(c, input_noise=0.01, ekf_input_noise=-1.0)
+
+
+def test_the_filter_assumes_the_input_noise_unless_told():
+    c = quadnav.load_course(COURSE)
+    r = quadnav.fly(c, perturb=0.2, seed=4, input_noise=0.01)
+    assert r.success and r.summary["estimator"]["input_noise"] == 0.01
+    r = quadnav.fly(c, perturb=0.2, seed=4, input_noise=0.01, ekf_input_noise=0.0)
+    assert not r.success and r.summary["estimator"]["input_noise"] == 0.0
 
 
 def test_a_presolved_flight_matches_the_program(tmp_path):

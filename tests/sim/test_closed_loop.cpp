@@ -523,6 +523,27 @@ TEST(ClosedLoop, AVehicleThatTumblesEndsTheFlightAsAnUnsafeFailure) {
   EXPECT_EQ(r.violation_input, "plan");
 }
 
+// A disturbance of 0.01 N (2 % of hover) on each rotor's thrust: an EKF that assumes none
+// explains the rate kicks (l/I·2σ·T_s ≈ 0.5 rad/s per step, 100× its process noise) by its
+// parameters, which run off (arm +180 %), and the vehicle leaves the box within 1.3 s; an EKF
+// that assumes it flies the course (docs/closed_loop.md).
+TEST(ClosedLoop, AnEkfThatAssumesTheInputNoiseFliesThroughIt) {
+  const Course c = bundledCourse("default");
+  const Params th = perturbed(c, 4);
+  const Trajectory g = astarGuess(c);
+  ClosedLoopOptions o;
+  o.seed = 4;
+  o.input_noise = 0.01;
+  o.ekf.input_noise = 0.01;
+  RiccatiSolver assumed, ignored;
+  const FlightResult a = flyClosedLoop(c, th, g, o, assumed);
+  EXPECT_TRUE(a.verdict.success);
+  EXPECT_EQ(a.fallbacks, 0);
+  o.ekf.input_noise = 0.0;
+  const FlightResult b = flyClosedLoop(c, th, g, o, ignored);
+  EXPECT_FALSE(b.verdict.success);
+}
+
 TEST(ClosedLoop, SameSeedGivesABitIdenticalFlight) {
   const Course c = bundledCourse("rotated");
   IpoptSolver s1, s2;

@@ -31,6 +31,9 @@ struct EkfOptions {
   StateNoise measurement;  ///< what the filter assumes (R)
   /// Process noise per step on the vehicle states (Q_x), per group as in StateNoise.
   StateNoise process{1e-4, 1e-4, 2e-3, 5e-3};
+  /// Standard deviation [N] of a disturbance on each rotor's thrust that the filter assumes,
+  /// held over the step: process noise σ² B Bᵀ on the vehicle states (B = ∂x⁺/∂u). 0: none.
+  double input_noise = 0.0;
   /// Random-walk standard deviation per step of each parameter, relative to its nominal value.
   double param_walk = 2e-3;
   /// Initial standard deviation of each parameter relative to nominal: ±20 % uniform has a

@@ -18,8 +18,9 @@ struct FlightSetup {
   std::uint64_t seed = 1;
   std::string noise = "default";
   double input_noise = 0.0;
-  double planner_s = 0.0;  ///< A* time, added to the compute total
-  nlohmann::json control;  ///< the controller's settings (solver, hessian, delay, …)
+  double ekf_input_noise = 0.0;  ///< what the EKF assumes of it (EkfOptions::input_noise)
+  double planner_s = 0.0;        ///< A* time, added to the compute total
+  nlohmann::json control;        ///< the controller's settings (solver, hessian, delay, …)
   int plant_substeps = 10;
   int riccati_threads = 0;  ///< the Riccati solver's threads, compute.riccati_threads (0: null)
 };
