@@ -37,6 +37,12 @@ int runPlan(const PlanArgs& a) {
     std::cerr << a.course << ": " << r.message << "\n";
     return kExitMissionFailed;
   }
+  if (!r.collision.empty()) {
+    std::cerr << a.course << ": the path at resolution " << a.resolution << " m crosses "
+              << r.collision
+              << ": the grid is too coarse for this course; use a finer --resolution\n";
+    return kExitMissionFailed;
+  }
   const Polyline pts = a.samples > 0 ? resampleByArcLength(r.path, a.samples) : r.path;
   std::printf("path     %.3f m (grid path %.3f m, straight line %.3f m), %zu waypoints\n", r.length,
               r.grid_length, (c.target.position - c.start.position).norm(), pts.size());

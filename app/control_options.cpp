@@ -6,6 +6,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 #include "commands.hpp"
@@ -332,6 +333,9 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
       return false;
     }
     path = plan.path;
+    if (!plan.collision.empty())
+      std::cerr << "warning: the A* path at resolution " << a.resolution << " m crosses "
+                << plan.collision << " (the grid is too coarse): the first solve starts from it\n";
   }
   guess = courseGuess(c, path, a.terminal_margin);
   return true;

@@ -258,12 +258,17 @@ PYBIND11_MODULE(quadnav, m) {
       "plan",
       [](const Course& c, double resolution) {
         const PlanResult p = planOrRaise(c, resolution);
+        if (!p.collision.empty())
+          throw std::runtime_error("the path at resolution " + std::to_string(resolution) +
+                                   " m crosses " + p.collision +
+                                   ": the grid is too coarse for this course");
         std::vector<Eigen::VectorXd> pts(p.path.begin(), p.path.end());
         return rows(pts, 3);
       },
       py::arg("course"), py::arg("resolution") = 0.1,
       "3D A* on an occupancy grid (resolution in m), shortcut: an (M, 3) array of waypoints,\n"
-      "start first. RuntimeError when there is no path.");
+      "start first. RuntimeError when there is no path, or when the path crosses an obstacle\n"
+      "that a coarse grid missed (as `quadnav plan`).");
   py::class_<SolveOutcome>(m, "SolveResult", "An open-loop solve.")
       .def_readonly("success", &SolveOutcome::success,
                     "Converged and collision-free when re-simulated between the nodes.")

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+
+#include "quadnav/course/trajectory_check.hpp"
 
 namespace quadnav {
 
@@ -12,7 +15,27 @@ double polylineLength(const Polyline& path) {
   return L;
 }
 
-Polyline shortcut(const OccupancyGrid& grid, const Polyline& path) {
+std::string polylineCollision(const Course& course, const Polyline& path, double step) {
+  Polyline dense;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const int n = std::max(1, static_cast<int>(std::ceil((path[i + 1] - path[i]).norm() / step)));
+    for (int s = 0; s < n; ++s) dense.push_back(path[i] + (path[i + 1] - path[i]) * (1.0 * s / n));
+  }
+  if (!path.empty()) dense.push_back(path.back());
+  const std::vector<double> index = [&] {
+    std::vector<double> v(dense.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<double>(i);
+    return v;
+  }();
+  const ClearanceReport r = checkTrajectory(course, index, dense, course.vehicle.limits.radius);
+  if (r.collisionFree()) return "";
+  const Eigen::Vector3d& p = dense[static_cast<std::size_t>(r.first_violation->t)];
+  char where[96];
+  std::snprintf(where, sizeof where, " at (%.2f, %.2f, %.2f)", p[0], p[1], p[2]);
+  return r.first_violation->what + where;
+}
+
+Polyline shortcut(const OccupancyGrid& grid, const Polyline& path, const Course* course) {
   if (path.size() <= 2) return path;
   Polyline out{path.front()};
   std::size_t anchor = 0;
@@ -20,7 +43,8 @@ Polyline shortcut(const OccupancyGrid& grid, const Polyline& path) {
     // The farthest vertex visible from the anchor (the next one always is: adjacent cells).
     std::size_t next = anchor + 1;
     for (std::size_t j = path.size() - 1; j > anchor + 1; --j) {
-      if (grid.lineOfSight(path[anchor], path[j])) {
+      if (grid.lineOfSight(path[anchor], path[j]) &&
+          (!course || polylineCollision(*course, {path[anchor], path[j]}).empty())) {
         next = j;
         break;
       }
@@ -93,8 +117,9 @@ PlanResult planCourse(const Course& course, const PlannerOptions& opt) {
   for (int c : gp.cells) raw.push_back(grid.center(c));
   raw.push_back(course.target.position);
   res.grid_length = polylineLength(raw);
-  res.path = shortcut(grid, raw);
+  res.path = shortcut(grid, raw, &course);
   res.length = polylineLength(res.path);
+  res.collision = polylineCollision(course, res.path);
   return res;
 }
 

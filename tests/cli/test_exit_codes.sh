@@ -250,6 +250,19 @@ expect 0 "" -- "$Q" fly "$C/default.json" --out "$tmp/again"
 expect 0 "" -- "$Q" fly "$C/rotated.json" --no-report --out "$tmp/again"
 [ -e "$tmp/again/report.html" ] && { echo "FAIL: a stale report.html stayed beside new logs"; fail=1; }
 expect 0 "shorter than the fastest possible travel" -- "$Q" check "$tmp/rush.json"
+# A grid too coarse for a thin wall (6 cm across, on a cell boundary): plan refuses the path
+# through it (exit 1, nothing written); fly warns and flies from it (and fails: its plans cut
+# the wall's tip between two nodes, README "Choices and limitations").
+python3 - "$C/default.json" "$tmp/thin.json" <<'PY'
+import json, sys
+c = json.load(open(sys.argv[1]))
+c["obstacles"] = [{"type": "elliptic_cylinder", "center": [5.0, 3.0], "semi_axes": [0.03, 2.0], "top_z": -10.0}]
+json.dump(c, open(sys.argv[2], "w"))
+PY
+expect 1 "crosses obstacles\[0\] at (" -- "$Q" plan "$tmp/thin.json" --resolution 0.5 --out "$tmp/thin.csv"
+[ -e "$tmp/thin.csv" ] && { echo "FAIL: plan wrote a path through an obstacle"; fail=1; }
+expect 0 "wrote" -- "$Q" plan "$tmp/thin.json" --out "$tmp/thin.csv"
+expect 1 "warning: the A\* path at resolution 0.5 m crosses obstacles\[0\]" -- "$Q" fly "$tmp/thin.json" --resolution 0.5 --perturb 0.2 --no-report --out "$tmp/thin"
 expect 0 "only 21 of the 40 obstacles" -- "$Q" generate --seed 3 --obstacles 40 --out "$tmp/g40.json"
 # A receding horizon that ends before the terminal window opens (step 75 here) reaches the
 # target too: its terminal cost pulls it along the A* guess.

@@ -97,6 +97,47 @@ TEST_P(BundledCourse, PlannerFindsACollisionFreePath) {
 INSTANTIATE_TEST_SUITE_P(Courses, BundledCourse,
                          ::testing::Values("default", "rotated", "flyover", "narrow10", "maze"));
 
+// At 0.5 m the grid's cell centres miss most of the forest's pillars (0.12 m, 0.22 m with the
+// clearance); the grid path winds between the cells it did mark, and the shortcut took it
+// straight through the pillar at (1.4, 3.0). With the course, the shortcut keeps the true
+// geometry: the path is collision free.
+TEST(PlanCourse, ACoarseGridsShortcutDoesNotCrossAnObstacle) {
+  const Course c = loadCourse(coursePath("forest"));
+  PlannerOptions opt;
+  opt.grid.resolution = 0.5;
+  const PlanResult r = planCourse(c, opt);
+  ASSERT_TRUE(r.solved()) << r.message;
+  EXPECT_EQ(r.collision, "");
+  const Polyline dense = resampleByArcLength(r.path, 4000);
+  const std::vector<double> t(dense.size(), 0.0);
+  EXPECT_TRUE(checkTrajectory(c, t, dense, c.vehicle.limits.radius).collisionFree());
+  OccupancyGrid grid = buildOccupancyGrid(c, opt.grid);
+  const Polyline line{c.start.position, c.target.position};
+  EXPECT_TRUE(grid.lineOfSight(line[0], line[1]));  // what the grid alone would allow
+  EXPECT_NE(polylineCollision(c, line).find("obstacles["), std::string::npos);
+}
+
+// A wall thinner than the cells (6 cm, 4 m wide, full height, on a cell boundary): the 0.5 m
+// grid misses it, every grid path crosses it, and the plan says where.
+TEST(PlanCourse, APathThroughAnObstacleTheGridMissedIsReported) {
+  Course c = loadCourse(coursePath("default"));
+  c.obstacles.clear();
+  EllipticCylinder wall;
+  wall.center = {5.0, 3.0};
+  wall.semi_axes = {0.03, 2.0};
+  wall.top_z = -10.0;
+  c.obstacles.push_back(wall);
+  PlannerOptions opt;
+  opt.grid.resolution = 0.5;
+  const PlanResult r = planCourse(c, opt);
+  ASSERT_TRUE(r.solved()) << r.message;
+  EXPECT_EQ(r.collision.rfind("obstacles[0] at (", 0), 0u) << r.collision;
+  opt.grid.resolution = 0.1;
+  const PlanResult fine = planCourse(c, opt);
+  ASSERT_TRUE(fine.solved()) << fine.message;
+  EXPECT_EQ(fine.collision, "");
+}
+
 TEST(PlanCourse, BlockedCourseHasNoPath) {
   Course c = loadCourse(coursePath("default"));
   // A wall of one tall obstacle across the whole box.

@@ -47,6 +47,12 @@ def test_plan_returns_waypoints_from_start_to_target():
     np.testing.assert_allclose(p[-1], doc["target"]["position"], atol=1e-9)
     with pytest.raises(ValueError):
         quadnav.plan(c, resolution=0.0)
+    doc["obstacles"] = [{"type": "elliptic_cylinder", "center": [5.0, 3.0],
+                         "semi_axes": [0.03, 2.0], "top_z": -10.0}]
+    thin = quadnav.course_from_json(json.dumps(doc))
+    with pytest.raises(RuntimeError, match=r"crosses obstacles\[0\]"):
+        quadnav.plan(thin, resolution=0.5)
+    assert quadnav.plan(thin, resolution=0.1).shape[1] == 3
 
 
 def test_solve_gives_states_inputs_and_the_summary_of_quadnav_solve():
