@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "quadnav/course/trajectory_check.hpp"
 
@@ -22,11 +23,8 @@ std::string polylineCollision(const Course& course, const Polyline& path, double
     for (int s = 0; s < n; ++s) dense.push_back(path[i] + (path[i + 1] - path[i]) * (1.0 * s / n));
   }
   if (!path.empty()) dense.push_back(path.back());
-  const std::vector<double> index = [&] {
-    std::vector<double> v(dense.size());
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<double>(i);
-    return v;
-  }();
+  std::vector<double> index(dense.size());  // the "times" of the check: sample numbers
+  std::iota(index.begin(), index.end(), 0.0);
   const ClearanceReport r = checkTrajectory(course, index, dense, course.vehicle.limits.radius);
   if (r.collisionFree()) return "";
   const Eigen::Vector3d& p = dense[static_cast<std::size_t>(r.first_violation->t)];

@@ -133,8 +133,8 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
     o.max_soc = ot::wholeNumber(flag, kv, 0);
     return;
   }
-  if (key == "multiplier_resets") {
-    o.multiplier_resets = ot::wholeNumber(flag, kv, 0);
+  if (key == "cold_restarts") {
+    o.cold_restarts = ot::wholeNumber(flag, kv, 0);
     return;
   }
   if (key == "threads") {
@@ -147,7 +147,7 @@ void setRiccatiOption(RiccatiOptions& o, const std::string& text) {
   throw std::invalid_argument(
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, "
-      "acceptable_tol, acceptable_iter, max_soc, multiplier_resets, mu_init, warm_mu_init, "
+      "acceptable_tol, acceptable_iter, max_soc, cold_restarts, mu_init, warm_mu_init, "
       "bound_push, warm_bound_push, constr_mult_init, constr_mult_init_max, "
       "warm_max_infeasibility, warm_predictor, predictor_radius, "
       "screen, screen_radius, slack_reset, mu_strategy, "
@@ -506,9 +506,9 @@ SolveResult RiccatiSolver::solveOcp(const MultipleShootingProblem& problem, cons
         // Neither a step nor the soft restoration: the multipliers are what misleads (after
         // the least-squares ones of a cold start, the forest's Hessian needed δ up to 45 and
         // the steps shrank to 2e-5). Start cold again from the point.
-        if (stats_.multiplier_resets >= o.multiplier_resets)
+        if (stats_.cold_restarts >= o.cold_restarts)
           return finish(SolveStatus::kFailure, "line_search_failed");
-        ++stats_.multiplier_resets;
+        ++stats_.cold_restarts;
         it.restartCold(ocp, mu, o.bound_push);
         if (!it.evaluate(ocp, o.hessian)) return finish(SolveStatus::kFailure, "invalid_number");
         ws.filter.clear();

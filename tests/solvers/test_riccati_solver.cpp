@@ -244,23 +244,23 @@ TEST(RiccatiSolver, RowsLeftOutArePutBackBeforeAStepCanReachThem) {
 // regularised by δ ≈ 45): it starts cold again from there and converges within 2 % of IPOPT's
 // optimum (0.627703 against 0.631153 at the defaults; the same 0.623907 at 1e-8). Without the
 // restart it fails.
-TEST(RiccatiSolver, AFailedLineSearchGoesOnWithResetMultipliers) {
+TEST(RiccatiSolver, AFailedLineSearchRestartsColdFromItsPoint) {
   const Course c = bundledCourse("forest");
   const Trajectory g = astarGuess(c);
   RiccatiSolver solver;
   const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, g, solver, 200);
   ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
-  EXPECT_GE(solver.statistics().multiplier_resets, 1);
+  EXPECT_GE(solver.statistics().cold_restarts, 1);
   EXPECT_LT(s.result.max_constraint_violation, 1e-3);
   EXPECT_NEAR(s.result.objective, 0.631153, 0.02 * 0.631153);  // IPOPT's, docs/ocp.md's 2 %
   EXPECT_TRUE(checkSolution(c, s.trajectory, c.vehicle.params, 0.0).ok());
   RiccatiOptions none;
-  setRiccatiOption(none, "multiplier_resets=0");
+  setRiccatiOption(none, "cold_restarts=0");
   RiccatiSolver plain(none);
   const OpenLoopSolution f = solveOpenLoop(c, OcpOptions{}, g, plain, 200);
   EXPECT_EQ(f.result.status, SolveStatus::kFailure);
   EXPECT_EQ(f.result.solver_status, "line_search_failed");
-  EXPECT_EQ(plain.statistics().multiplier_resets, 0);
+  EXPECT_EQ(plain.statistics().cold_restarts, 0);
 }
 
 // At tight tolerances both solvers reach the same optimum on every bundled course.
@@ -544,10 +544,10 @@ TEST(RiccatiSolver, OptionsAreValidatedWithTheirName) {
   setRiccatiOption(o, "max_soc=4");
   EXPECT_EQ(o.max_soc, 4);
   EXPECT_NE(message("max_soc=1.5").find("whole number"), std::string::npos);
-  EXPECT_EQ(o.multiplier_resets, 2);
-  setRiccatiOption(o, "multiplier_resets=0");
-  EXPECT_EQ(o.multiplier_resets, 0);
-  EXPECT_NE(message("multiplier_resets=-1").find("multiplier_resets=-1"), std::string::npos);
+  EXPECT_EQ(o.cold_restarts, 2);
+  setRiccatiOption(o, "cold_restarts=0");
+  EXPECT_EQ(o.cold_restarts, 0);
+  EXPECT_NE(message("cold_restarts=-1").find("cold_restarts=-1"), std::string::npos);
   setRiccatiOption(o, "mu_strategy=probing");
   EXPECT_EQ(o.mu_strategy, MuStrategy::kProbing);
   setRiccatiOption(o, "mu_strategy=monotone");

@@ -60,8 +60,8 @@ struct RiccatiOptions {
   /// When the line search fails and IPOPT's soft restoration step does not help either, the
   /// solve starts cold again from the point it reached (pushed inside its bounds; λ, y zero; the
   /// bounds' and slacks' multipliers μ/d), at most this many times per solve; then it ends with
-  /// `line_search_failed` (`multiplier_resets=R`; 0: at once).
-  int multiplier_resets = 2;
+  /// `line_search_failed` (`cold_restarts=R`; 0: at once).
+  int cold_restarts = 2;
   /// A warm start whose primal infeasibility (max |defect|, |c − s|) is above this is solved
   /// cold from its primal point (SolveResult::restarted_cold); 1e20: never.
   double warm_max_infeasibility = 0.3;
@@ -106,7 +106,7 @@ struct RiccatiStatistics {
   int rows_left_out = 0;   ///< obstacle rows left out at the start (RiccatiOptions::screen)
   int rows_admitted = 0;   ///< of them, put back during the solve
   int second_order_corrections = 0;  ///< corrected steps tried (RiccatiOptions::max_soc)
-  int multiplier_resets = 0;         ///< cold restarts after a failed line search
+  int cold_restarts = 0;             ///< cold restarts after a failed line search
 };
 
 class RiccatiSolver : public OcpSolver {
