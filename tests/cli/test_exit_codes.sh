@@ -119,12 +119,13 @@ for f, want in ((sys.argv[1], 1), (sys.argv[2], 2)):
         assert t == want, f"FAIL: a verify run took {t} threads, not {want}"
 PY
 # A verify run's replay command flies it again, bit for bit, with the controller's options.
-"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
+"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --input-noise 0.004 --ekf-input-noise 0.005 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
 python3 - "$tmp/replay.jsonl" "$Q" "$tmp/replay" <<'PY' || fail=1
 import json, os, subprocess, sys
 line = json.loads(open(sys.argv[1]).readline())
 cmd = line["replay"]
-for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9", "--presolve 80"):
+for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9", "--presolve 80",
+             "--input-noise 0.004", "--ekf-input-noise 0.005"):
     assert flag in cmd, "FAIL: the replay command lacks " + flag + ": " + cmd
 os.makedirs(sys.argv[3], exist_ok=True)
 cmd = cmd.replace("quadnav ", sys.argv[2] + " ") + " --no-report --out out"
@@ -133,6 +134,8 @@ s = json.load(open(os.path.join(sys.argv[3], "out", "summary.json")))
 assert (s["success"], s["min_clearance_m"]) == (line["success"], line["min_clearance_m"]), \
     "FAIL: the replay flew another flight"
 assert line["batch"]["presolve"] == 80 and s["control"]["presolve"] == 80, "FAIL: presolve not named"
+assert (line["input_noise"], line["batch"]["ekf_input_noise"]) == (0.004, 0.005), "FAIL: verify's input noise not named"
+assert (s["input_noise"], s["estimator"]["input_noise"]) == (0.004, 0.005), "FAIL: the replay's input noise"
 assert s["compute"]["presolve_iterations"] > 0 and s["compute"]["presolve_status"], \
     "FAIL: no presolve in the replayed flight's summary"
 PY
