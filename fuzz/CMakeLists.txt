@@ -12,6 +12,7 @@ add_library(quadnav_fuzz_core STATIC
   ${PROJECT_SOURCE_DIR}/src/course/course_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/course/json_reader.cpp
   ${PROJECT_SOURCE_DIR}/src/course/geometry.cpp
+  ${PROJECT_SOURCE_DIR}/src/course/trajectory_check.cpp
   ${PROJECT_SOURCE_DIR}/src/planning/occupancy_grid.cpp
   ${PROJECT_SOURCE_DIR}/src/planning/astar.cpp
   ${PROJECT_SOURCE_DIR}/src/planning/path.cpp
