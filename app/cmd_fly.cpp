@@ -34,8 +34,6 @@ struct FlyArgs {
   bool perturb_gravity = false;
   std::uint64_t seed = 1;
   std::string noise = "default";
-  double input_noise = 0.0;
-  double ekf_input_noise = -1.0;  // < 0: input_noise
   bool no_estimator = false;
   bool no_report = false;
   ControlArgs control;
@@ -57,8 +55,6 @@ ClosedLoopOptions flightOptions(const FlyArgs& a) {
   ClosedLoopOptions opt;
   applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
-  opt.input_noise = a.input_noise;
-  opt.ekf.input_noise = a.ekf_input_noise >= 0.0 ? a.ekf_input_noise : a.input_noise;
   opt.seed = a.seed;
   opt.use_estimator = !a.no_estimator;
   if (a.perturb > 1.0) throw UsageError("--perturb must be in [0, 1]");
@@ -85,7 +81,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
   setup.perturb = a.perturb;
   setup.seed = a.seed;
   setup.noise = a.noise;
-  setup.input_noise = a.input_noise;
+  setup.input_noise = opt.input_noise;
   setup.ekf_input_noise = opt.ekf.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
@@ -239,8 +235,8 @@ int runFly(FlyArgs a) {
                   ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
                   : (c.has_true_vehicle ? "course true_vehicle" : "none"),
               static_cast<unsigned long long>(a.seed), a.noise.c_str());
-  if (a.input_noise > 0.0 || opt.ekf.input_noise > 0.0)
-    std::printf("         input noise %.3g N per rotor, the EKF assumes %.3g N\n", a.input_noise,
+  if (opt.input_noise > 0.0 || opt.ekf.input_noise > 0.0)
+    std::printf("         input noise %.3g N per rotor, the EKF assumes %.3g N\n", opt.input_noise,
                 opt.ekf.input_noise);
   std::fflush(stdout);
   opt.progress = progressLine();
@@ -274,11 +270,6 @@ void addFlyCommand(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->add_option("--noise", a->noise, "Measurement noise: none, default, or a scale factor K")
       ->capture_default_str();
-  cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")
-      ->check(nonNegative());
-  cmd->add_option("--ekf-input-noise", a->ekf_input_noise,
-                  "Std of the thrust disturbance the EKF assumes [N] (default: --input-noise)")
-      ->check(nonNegative());
   cmd->add_flag("--no-report", a->no_report, "Do not write report.html and overview.svg");
   cmd->add_flag("--no-estimator", a->no_estimator,
                 "Feed the NMPC the raw measurement and nominal parameters (no EKF)");

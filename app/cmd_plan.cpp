@@ -38,9 +38,8 @@ int runPlan(const PlanArgs& a) {
     return kExitMissionFailed;
   }
   if (!r.collision.empty()) {
-    std::cerr << a.course << ": the path at resolution " << a.resolution << " m crosses "
-              << r.collision
-              << ": the grid is too coarse for this course; use a finer --resolution\n";
+    std::cerr << a.course << ": the " << coarseGridMessage(r, a.resolution)
+              << "; use a finer --resolution\n";
     return kExitMissionFailed;
   }
   const Polyline pts = a.samples > 0 ? resampleByArcLength(r.path, a.samples) : r.path;

@@ -42,8 +42,6 @@ struct VerifyArgs {
   std::string obstacles = "1-10";
   double perturb = 0.2;
   std::string noise = "default";
-  double input_noise = 0.0;
-  double ekf_input_noise = -1.0;  // < 0: input_noise
   std::uint64_t seed = 1;
   int jobs = 0;
   std::string shard;
@@ -61,10 +59,8 @@ std::string replayCommand(const VerifyArgs& a, int index, std::pair<int, int> ra
   replay << "quadnav generate --seed " << course_seed << " --obstacles "
          << obstacleCount(course_seed, range) << (a.rotate ? " --rotate" : "") << " --out run-"
          << index << ".json && quadnav fly run-" << index << ".json --perturb " << a.perturb
-         << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise;
-  if (a.input_noise > 0.0) replay << " --input-noise " << formatNumber(a.input_noise);
-  if (a.ekf_input_noise >= 0.0) replay << " --ekf-input-noise " << formatNumber(a.ekf_input_noise);
-  replay << controlFlags(a.control);
+         << " --seed " << deriveSeed(a.seed, index, 1) << " --noise " << a.noise
+         << controlFlags(a.control);
   return replay.str();
 }
 
@@ -76,38 +72,38 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   gopt.obstacles = obstacleCount(course_seed, {range.first, range.second});
   gopt.rotate_box = a.rotate;
   const Course c = generateCourse(course_seed, gopt);
-  json line{
-      {"run", index},
-      {"course_seed", course_seed},
-      {"flight_seed", flight_seed},
-      {"obstacles", c.obstacles.size()},
-      {"perturb", a.perturb},
-      {"solver", a.control.solver},
-      {"delay", a.control.delay},
-      {"noise", a.noise},
-      {"input_noise", a.input_noise},
-      {"course",
-       {{"box_size", {c.box.size()[0], c.box.size()[1], c.box.size()[2]}},
-        {"rotated", a.rotate},
-        {"distance_m", (c.target.position - c.start.position).norm()},
-        {"target_time_s", c.timing.target_time},
-        {"flyable_obstacles",
-         std::count_if(c.obstacles.begin(), c.obstacles.end(),
-                       [&](const EllipticCylinder& o) { return c.canFlyOver(o); })}}},
-      {"replay", replayCommand(a, index, range)},
-      {"batch",
-       {{"seed", a.seed},
-        {"runs", a.runs},
-        {"obstacles", a.obstacles},
-        {"perturb", a.perturb},
-        {"noise", a.noise},
-        {"input_noise", a.input_noise},
-        {"ekf_input_noise", a.ekf_input_noise >= 0.0 ? json(a.ekf_input_noise) : json(nullptr)},
-        {"solver", a.control.solver},
-        {"delay", a.control.delay},
-        {"presolve", a.control.presolve},
-        {"faults", faultsJson(a.control)},
-        {"estimate", estimateText(a.control)}}}};
+  json line{{"run", index},
+            {"course_seed", course_seed},
+            {"flight_seed", flight_seed},
+            {"obstacles", c.obstacles.size()},
+            {"perturb", a.perturb},
+            {"solver", a.control.solver},
+            {"delay", a.control.delay},
+            {"noise", a.noise},
+            {"input_noise", a.control.input_noise},
+            {"course",
+             {{"box_size", {c.box.size()[0], c.box.size()[1], c.box.size()[2]}},
+              {"rotated", a.rotate},
+              {"distance_m", (c.target.position - c.start.position).norm()},
+              {"target_time_s", c.timing.target_time},
+              {"flyable_obstacles",
+               std::count_if(c.obstacles.begin(), c.obstacles.end(),
+                             [&](const EllipticCylinder& o) { return c.canFlyOver(o); })}}},
+            {"replay", replayCommand(a, index, range)},
+            {"batch",
+             {{"seed", a.seed},
+              {"runs", a.runs},
+              {"obstacles", a.obstacles},
+              {"perturb", a.perturb},
+              {"noise", a.noise},
+              {"input_noise", a.control.input_noise},
+              {"ekf_input_noise",
+               a.control.ekf_input_noise >= 0.0 ? json(a.control.ekf_input_noise) : json(nullptr)},
+              {"solver", a.control.solver},
+              {"delay", a.control.delay},
+              {"presolve", a.control.presolve},
+              {"faults", faultsJson(a.control)},
+              {"estimate", estimateText(a.control)}}}};
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult plan;
   Trajectory guess;
@@ -123,8 +119,6 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
   ClosedLoopOptions opt;
   applyControlOptions(a.control, opt);
   opt.noise = parseNoise(a.noise);
-  opt.input_noise = a.input_noise;
-  opt.ekf.input_noise = a.ekf_input_noise >= 0.0 ? a.ekf_input_noise : a.input_noise;
   opt.seed = flight_seed;
   const std::unique_ptr<OcpSolver> solver = makeSolver(a.control);
   const Params truth = flightParams(c, a.perturb, false, flight_seed);
@@ -314,11 +308,6 @@ void addVerifyCommand(CLI::App& app, Action& action) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--noise", a->noise, "none, default or a scale factor")->capture_default_str();
-  cmd->add_option("--input-noise", a->input_noise, "Std of a disturbance on each rotor thrust [N]")
-      ->check(nonNegative());
-  cmd->add_option("--ekf-input-noise", a->ekf_input_noise,
-                  "Std of the thrust disturbance the EKF assumes [N] (default: --input-noise)")
-      ->check(nonNegative());
   cmd->add_option("--seed", a->seed, "Batch seed; run i uses seeds derived from (seed, i)")
       ->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "Parallel runs (default: all cores)");

@@ -101,6 +101,11 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                     "Probability that a measurement is lost (the EKF predicts through it)")
         ->check(CLI::Range(0.0, 1.0))
         ->capture_default_str();
+    cmd->add_option("--input-noise", a.input_noise, "Std of a disturbance on each rotor thrust [N]")
+        ->check(nonNegative());
+    cmd->add_option("--ekf-input-noise", a.ekf_input_noise,
+                    "Std of the thrust disturbance the EKF assumes [N] (default: --input-noise)")
+        ->check(nonNegative());
     cmd->add_option("--estimate", a.estimate,
                     "Operating conditions the EKF estimates beside the 9 physical parameters "
                     "(comma-separated): rotors (each rotor's effectiveness: absorbs a weakened "
@@ -249,6 +254,8 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   o.faults.wind_speed = a.wind;
   o.faults.outlier_prob = a.outliers;
   o.faults.dropout_prob = a.dropout;
+  o.input_noise = a.input_noise;
+  o.ekf.input_noise = a.ekf_input_noise >= 0.0 ? a.ekf_input_noise : a.input_noise;
   for (const std::string& e : a.estimate) {
     if (e == "rotors") o.ekf.estimate_rotors = true;
     if (e == "wind") o.ekf.estimate_wind = true;
@@ -309,6 +316,8 @@ std::string controlFlags(const ControlArgs& a) {
   number("--wind", a.wind, d.wind);
   number("--outliers", a.outliers, d.outliers);
   number("--dropout", a.dropout, d.dropout);
+  number("--input-noise", a.input_noise, d.input_noise);
+  number("--ekf-input-noise", a.ekf_input_noise, d.ekf_input_noise);
   if (!a.estimate.empty()) f += " --estimate " + estimateText(a);
   return f;
 }
@@ -334,8 +343,8 @@ bool firstGuess(const Course& c, const ControlArgs& a, PlanResult& plan, Traject
     }
     path = plan.path;
     if (!plan.collision.empty())
-      std::cerr << "warning: the A* path at resolution " << a.resolution << " m crosses "
-                << plan.collision << " (the grid is too coarse): the first solve starts from it\n";
+      std::cerr << "warning: the A* " << coarseGridMessage(plan, a.resolution)
+                << "; the first solve starts from it\n";
   }
   guess = courseGuess(c, path, a.terminal_margin);
   return true;

@@ -40,6 +40,8 @@ struct ControlArgs {
   double wind = 0.0;                  ///< mean wind speed [m/s]
   double outliers = 0.0;              ///< probability of a gross outlier per measurement
   double dropout = 0.0;               ///< probability of a lost measurement
+  double input_noise = 0.0;           ///< std of a disturbance on each rotor's thrust [N]
+  double ekf_input_noise = -1.0;      ///< what the EKF assumes of it (< 0: input_noise)
   std::vector<std::string> estimate;  ///< operating conditions the EKF estimates: rotors, wind
   std::string log_level = "warning";
   /// A batch's run (verify): one Riccati thread by default, as its jobs fill the cores (and a

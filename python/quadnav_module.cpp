@@ -259,9 +259,7 @@ PYBIND11_MODULE(quadnav, m) {
       [](const Course& c, double resolution) {
         const PlanResult p = planOrRaise(c, resolution);
         if (!p.collision.empty())
-          throw std::runtime_error("the path at resolution " + std::to_string(resolution) +
-                                   " m crosses " + p.collision +
-                                   ": the grid is too coarse for this course");
+          throw std::runtime_error("the " + coarseGridMessage(p, resolution));
         std::vector<Eigen::VectorXd> pts(p.path.begin(), p.path.end());
         return rows(pts, 3);
       },

@@ -33,6 +33,13 @@ std::string polylineCollision(const Course& course, const Polyline& path, double
   return r.first_violation->what + where;
 }
 
+std::string coarseGridMessage(const PlanResult& plan, double resolution) {
+  char r[32];
+  std::snprintf(r, sizeof r, "%g", resolution);
+  return std::string("path at resolution ") + r + " m crosses " + plan.collision +
+         ": the grid is too coarse for this course";
+}
+
 Polyline shortcut(const OccupancyGrid& grid, const Polyline& path, const Course* course) {
   if (path.size() <= 2) return path;
   Polyline out{path.front()};

@@ -192,6 +192,8 @@ class Iterate {
   }
   // θ and φ from the stages' shares of measures() or trial().
   void sumMeasures(double& theta, double& phi) const;
+  // Stage k's rows at its w, and their slacks from them pushed `push` inside their bounds.
+  void slacksFromRows(const StageOcp& ocp, int k, double push);
 
   std::vector<Stage> st_;
   mutable ViolationScratch violation_;  // result()'s

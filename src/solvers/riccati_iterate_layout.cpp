@@ -120,14 +120,19 @@ void Iterate::initialise(const StageOcp& ocp, const PrimalDual& start, bool warm
   }
 }
 
+void Iterate::slacksFromRows(const StageOcp& ocp, int k, double push) {
+  Stage& s = st_[k];
+  ocp.rowValues(k, s.w, s.c.data(), s.kept.data(), static_cast<int>(s.kept.size()));
+  for (int i = 0; i < s.m; ++i)
+    s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+}
+
 void Iterate::restartCold(const StageOcp& ocp, double mu, double push) {
   for (int k = 0; k <= N_; ++k) {
     Stage& s = st_[k];
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) s.w[i] = pushInside(s.w[i], s.lo[i], s.hi[i], s.has_lo[i], s.has_hi[i], push);
-    ocp.rowValues(k, s.w, s.c.data(), s.kept.data(), static_cast<int>(s.kept.size()));
-    for (int i = 0; i < s.m; ++i)
-      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+    slacksFromRows(ocp, k, push);
     s.lambda.setZero();
     s.y.head(s.m).setZero();
     for (int i = 0; i < kNw; ++i) {
@@ -159,9 +164,7 @@ double Iterate::predict(const StageOcp& ocp, const std::vector<RiccatiStep>& ste
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) s.w[i] += alpha * step[k].dw[i];
     if (k >= 1) s.lambda += alpha * step[k].lambda;
-    ocp.rowValues(k, s.w, s.c.data(), s.kept.data(), static_cast<int>(s.kept.size()));
-    for (int i = 0; i < s.m; ++i)
-      s.s[i] = pushInside(s.c[i], s.rl[i], s.ru[i], s.row_lo[i], s.row_hi[i], push);
+    slacksFromRows(ocp, k, push);
   }
   return alpha;
 }

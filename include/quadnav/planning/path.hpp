@@ -52,6 +52,10 @@ struct PlanResult {
   bool solved() const { return status == PlanStatus::kSolved; }
 };
 
+/// For a plan with a `collision`: "path at resolution R m crosses <collision>: the grid is too
+/// coarse for this course" (the callers' sentences begin with it).
+std::string coarseGridMessage(const PlanResult& plan, double resolution);
+
 /// Builds the grid, runs A* between the cells of start and target, and shortcuts the path.
 PlanResult planCourse(const Course& course, const PlannerOptions& opt);
 
