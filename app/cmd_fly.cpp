@@ -264,7 +264,7 @@ void addFlyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--out", a->out, "Output directory (default: quadnav-out/<course name>)");
   cmd->add_option("--perturb", a->perturb,
                   "Draw the plant's parameters 1-8 uniformly within +-P of nominal (e.g. 0.2)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(between(0.0, 1.0));
   cmd->add_flag("--perturb-gravity", a->perturb_gravity, "Perturb gravity too");
   cmd->add_option("--seed", a->seed, "Seed of the perturbation and the noise")
       ->capture_default_str();

@@ -73,7 +73,9 @@ void addPlanCommand(CLI::App& app, Action& action) {
                   "shortcut path's vertices)")
       ->default_val(0)
       ->check(nonNegative());
-  cmd->add_option("--deadline", a->deadline, "A* time limit [s]")->default_val(5.0);
+  cmd->add_option("--deadline", a->deadline, "A* time limit [s] (0: none)")
+      ->default_val(5.0)
+      ->check(nonNegative());
   cmd->callback([&action, a] { action = [a] { return runPlan(*a); }; });
 }
 

@@ -305,12 +305,13 @@ void addVerifyCommand(CLI::App& app, Action& action) {
   cmd->add_option("--obstacles", a->obstacles, "Obstacles per course: K or LO-HI")
       ->capture_default_str();
   cmd->add_option("--perturb", a->perturb, "Parameter perturbation P")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(between(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--noise", a->noise, "none, default or a scale factor")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Batch seed; run i uses seeds derived from (seed, i)")
       ->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "Parallel runs (default: all cores)");
+  cmd->add_option("--jobs", a->jobs, "Parallel runs (default or 0: all cores)")
+      ->check(nonNegative());
   cmd->add_option("--shard", a->shard, "Run only the I-th of K disjoint slices (I/K, 0 <= I < K)");
   cmd->add_flag("--rotate", a->rotate, "Random box orientations");
   cmd->add_option("--merge", a->merge, "Combine result files (shards) into one summary")

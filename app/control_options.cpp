@@ -90,16 +90,16 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
     cmd->add_option("--wind", a.wind,
                     "Wind of this mean speed [m/s] in a random horizontal direction, with gusts "
                     "(acts through drag)")
-        ->check(CLI::Range(0.0, 20.0))
+        ->check(between(0.0, 20.0))
         ->capture_default_str();
     cmd->add_option("--outliers", a.outliers,
                     "Probability that a measurement is a gross outlier (the EKF's chi2 gate "
                     "rejects it)")
-        ->check(CLI::Range(0.0, 1.0))
+        ->check(between(0.0, 1.0))
         ->capture_default_str();
     cmd->add_option("--dropout", a.dropout,
                     "Probability that a measurement is lost (the EKF predicts through it)")
-        ->check(CLI::Range(0.0, 1.0))
+        ->check(between(0.0, 1.0))
         ->capture_default_str();
     cmd->add_option("--input-noise", a.input_noise, "Std of a disturbance on each rotor thrust [N]")
         ->check(nonNegative());

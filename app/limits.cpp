@@ -42,8 +42,10 @@ RunLimits& runLimits() {
 void addLimitOptions(CLI::App& app) {
   RunLimits& l = runLimits();
   app.add_option("--max-course-bytes", l.course.max_bytes, "Largest course file accepted [bytes]")
+      ->check(nonNegative())
       ->capture_default_str();
   app.add_option("--max-obstacles", l.course.max_obstacles, "Most obstacles a course may have")
+      ->check(nonNegative())
       ->capture_default_str();
   app.add_option("--max-grid-cells", l.max_grid_cells,
                  "Largest A* grid (memory bound, about 10 bytes a cell)")
@@ -51,7 +53,8 @@ void addLimitOptions(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--time-limit", l.time_limit_s,
                  "Wall-clock limit of the whole command [s], 0: none (default 600 s; verify: none, "
-                 "each run has --run-time-limit)");
+                 "each run has --run-time-limit)")
+      ->check(nonNegative());
   app.add_option("--run-time-limit", l.run_time_limit_s,
                  "Wall-clock limit of each verify run [s], 0: none")
       ->check(nonNegative())

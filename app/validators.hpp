@@ -10,5 +10,7 @@ namespace quadnav::app {
 CLI::Validator positive();
 /// A number ≥ 0.
 CLI::Validator nonNegative();
+/// A number in [lo, hi] (NaN is not: CLI11's Range lets it through).
+CLI::Validator between(double lo, double hi);
 
 }  // namespace quadnav::app

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,7 +49,8 @@ std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::stri
 }
 
 PlanResult planOrRaise(const Course& c, double resolution) {
-  if (!(resolution > 0.0)) throw py::value_error("resolution must be > 0");
+  if (!(resolution > 0.0 && std::isfinite(resolution)))
+    throw py::value_error("resolution must be a finite number > 0");
   PlannerOptions po;
   po.grid.resolution = resolution;
   PlanResult plan;
@@ -89,6 +91,7 @@ struct FlightOutcome {
 
 SolveOutcome solve(const Course& c, const std::string& solver, const std::string& hessian,
                    double resolution, int max_iter) {
+  if (max_iter <= 0) throw py::value_error("max_iter must be > 0");
   const PlanResult plan = planOrRaise(c, resolution);
   const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
   OpenLoopSolution ol;
@@ -117,7 +120,8 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
                   const std::string& solver, const std::string& hessian, const std::string& delay,
                   double input_noise, bool estimator, double resolution, int presolve,
                   std::optional<double> ekf_input_noise) {
-  if (perturb > 1.0) throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
+  if (std::isnan(perturb) || perturb > 1.0)
+    throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
   if (presolve < 0) throw py::value_error("presolve must be >= 0 (iterations; 0: none)");
   ClosedLoopOptions opt;
   opt.presolve_iterations = presolve;

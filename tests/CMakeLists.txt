@@ -29,6 +29,7 @@ add_executable(quadnav_tests
   estimation/test_ekf.cpp
   sim/test_closed_loop.cpp
   sim/test_faults.cpp
+  sim/test_plant.cpp
   sim/test_condition_estimates.cpp
   report/test_reports.cpp
   regressions/test_regressions.cpp

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/ocp/ocp_options.hpp"
 #include "quadnav/planning/initial_guess.hpp"
 #include "quadnav/planning/path.hpp"
 

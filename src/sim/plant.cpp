@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "quadnav/model/discrete_model.hpp"
 
 namespace quadnav {
 
 Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool gravity) {
+  if (!(p >= 0.0 && p <= 1.0))
+    throw std::invalid_argument("perturbation must be in [0, 1], got " + std::to_string(p));
   Params th = nominal;
   std::uniform_real_distribution<double> U(1.0 - p, 1.0 + p);
   for (int i = 0; i < kNphysical; ++i) {

@@ -188,7 +188,7 @@ struct IpoptSolver::Impl {
       switch (opt->Type()) {
         case Ipopt::OT_Number: {
           const double v = std::stod(value, &used);
-          ok = used == value.size() && app->Options()->SetNumericValue(key, v);
+          ok = used == value.size() && std::isfinite(v) && app->Options()->SetNumericValue(key, v);
           break;
         }
         case Ipopt::OT_Integer: {

@@ -247,6 +247,21 @@ expect 2 "--max-iter: must be a number > 0, got 0" -- "$Q" solve "$C/default.jso
 expect 2 "--input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --input-noise -1
 expect 2 "--ekf-input-noise: must be a number >= 0, got -1" -- "$Q" fly "$C/default.json" --ekf-input-noise -1
 expect 2 "--terminal-first-node: must be a number > 0, got 0" -- "$Q" verify --runs 1 --terminal-first-node 0
+# NaN passes CLI11's ranges (every comparison with it is false): each numeric option rejects it,
+# and a negative number where 0 means "none" or "all".
+expect 2 "--perturb: must be a number in \[0, 1\], got nan" -- "$Q" fly "$C/default.json" --perturb nan --out "$tmp/bad"
+expect 2 "--perturb: must be a number in \[0, 1\], got nan" -- "$Q" verify --runs 1 --perturb nan --out "$tmp/bad.jsonl"
+expect 2 "--wind: must be a number in \[0, 20\], got nan" -- "$Q" fly "$C/default.json" --wind nan --out "$tmp/bad"
+expect 2 "--outliers: must be a number in \[0, 1\], got nan" -- "$Q" fly "$C/default.json" --outliers nan --out "$tmp/bad"
+expect 2 "--dropout: must be a number in \[0, 1\], got nan" -- "$Q" verify --runs 1 --dropout nan --out "$tmp/bad.jsonl"
+expect 2 "--deadline: must be a number >= 0, got nan" -- "$Q" plan "$C/default.json" --deadline nan --out "$tmp/bad.csv"
+expect 2 "--jobs: must be a number >= 0, got -2" -- "$Q" verify --runs 1 --jobs -2 --out "$tmp/bad.jsonl"
+expect 2 "--time-limit: must be a number >= 0, got -5" -- "$Q" check "$C/default.json" --time-limit -5
+expect 2 "--max-obstacles: must be a number >= 0, got -1" -- "$Q" check "$C/default.json" --max-obstacles -1
+expect 2 "invalid value 'nan' for IPOPT option 'tol'" -- "$Q" solve "$C/default.json" --solver ipopt --ipopt tol=nan --out "$tmp/bad"
+for f in "$tmp/bad" "$tmp/bad.jsonl" "$tmp/bad.csv"; do
+  [ -e "$f" ] && { echo "FAIL: $f written for a rejected option"; fail=1; }
+done
 expect 2 "cannot write into this directory" -- "$Q" fly "$C/default.json" --out /proc/self
 expect 0 "" -- "$Q" fly "$C/default.json" --out "$tmp/again"
 [ -e "$tmp/again/report.html" ] || echo "note: no report assets, stale-report check skipped"

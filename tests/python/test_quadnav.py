@@ -109,6 +109,14 @@ def test_fly_rejects_bad_options():
         quadnav.fly(c, delay="0")
     with pytest.raises(ValueError, match="perturb"):
         quadnav.fly(c, perturb=2.0)
+    with pytest.raises(ValueError, match="perturb"):
+        quadnav.fly(c, perturb=float("nan"))
+    with pytest.raises(ValueError, match="input_noise"):
+        quadnav.fly(c, input_noise=float("nan"))
+    with pytest.raises(ValueError, match="resolution"):
+        quadnav.plan(c, resolution=float("inf"))
+    with pytest.raises(ValueError, match="max_iter"):
+        quadnav.solve(c, max_iter=0)
     with pytest.raises(ValueError, match="presolve"):
         quadnav.fly(c, presolve=-1)
     with pytest.raises(ValueError, match="ekf_input_noise"):

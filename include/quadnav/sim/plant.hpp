@@ -11,12 +11,14 @@
 namespace quadnav {
 
 /// Parameters drawn as spec/model.md's "p % perturbation": each of parameters 1–8 uniformly in
-/// nominal·[1 − p, 1 + p]; gravity too when `gravity` is set.
+/// nominal·[1 − p, 1 + p]; gravity too when `gravity` is set. Throws std::invalid_argument
+/// unless 0 ≤ p ≤ 1 (NaN included).
 Params perturbParams(const Params& nominal, double p, std::mt19937_64& rng, bool gravity = false);
 
 /// The plant's parameters of a flight: the course's true_vehicle when perturb < 0, else
 /// model.md's perturbation of its vehicle drawn from `seed` (a random stream of its own, so the
-/// same seed gives the same vehicle whatever the noise settings).
+/// same seed gives the same vehicle whatever the noise settings); perturbParams' exception for a
+/// perturb above 1 or NaN.
 Params flightParams(const Course& c, double perturb, bool perturb_gravity, std::uint64_t seed);
 
 /// "none", "default" or a scale factor K ≥ 0 of the default measurement noise; throws
