@@ -167,7 +167,8 @@ void writeBatchReport(const std::string& file, const std::vector<json>& lines,
   std::printf("report   %s\n", file.c_str());
 }
 
-// --merge: the result files read back (malformed lines rejected), written as one, summarised.
+// --merge: the result files read back (malformed lines rejected), written as one, summarised;
+// the exit code is the batch's, as if it had been run at once.
 int runMerge(const VerifyArgs& a, const std::optional<ReportAssets>& assets) {
   const std::vector<json> lines = readLines(a.merge);
   if (!a.out.empty()) {
@@ -177,7 +178,7 @@ int runMerge(const VerifyArgs& a, const std::optional<ReportAssets>& assets) {
   }
   printSummary(lines);
   writeBatchReport(a.report, lines, assets);
-  return kExitOk;
+  return batchExitCode(lines);
 }
 
 // --shard I/K as (I, K); (0, 1) when empty.
@@ -289,10 +290,7 @@ int runVerify(const VerifyArgs& a) {
   printSummary(lines);
   std::printf("wrote    %s\n", a.out.c_str());
   writeBatchReport(a.report, lines, assets);
-  bool all = true;
-  for (const auto& l : lines)
-    all = all && (!l.value("feasible", false) || l.value("success", false));
-  return all ? kExitOk : kExitMissionFailed;
+  return batchExitCode(lines);
 }
 
 }  // namespace

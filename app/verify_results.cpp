@@ -47,8 +47,11 @@ void printSummary(const std::vector<json>& lines) {
   }
   const auto [lo, hi] = wilsonInterval(ok, feasible);
   std::printf("verify   %zu runs, %d feasible, %d crashed\n", lines.size(), feasible, crashed);
-  std::printf("success  %d / %d feasible = %.1f %% (95 %% Wilson interval %.1f – %.1f %%)\n", ok,
-              feasible, feasible ? 100.0 * ok / feasible : 0.0, 100 * lo, 100 * hi);
+  if (feasible > 0)
+    std::printf("success  %d / %d feasible = %.1f %% (95 %% Wilson interval %.1f – %.1f %%)\n", ok,
+                feasible, 100.0 * ok / feasible, 100 * lo, 100 * hi);
+  else
+    std::printf("success  no feasible run: no success rate\n");
   for (const auto& [r, n] : reasons) std::printf("failures %-28s %d\n", r.c_str(), n);
   if (ok < feasible)
     std::printf(
@@ -109,14 +112,16 @@ std::vector<json> readLines(const std::vector<std::string>& files) {
   // Keyed by the batch's settings and the run: shards of one batch share their settings, while
   // batches of different faults or strengths merged into one report keep all their runs.
   std::map<std::pair<std::string, int>, json> byRun;
+  std::vector<std::string> empty;  // files without a result line
   for (const auto& f : files) {
     std::ifstream in(f);
     if (!in) throw UsageError(f + ": cannot open");
     std::string text;
-    int n = 0;
+    int n = 0, results = 0;
     while (std::getline(in, text)) {
       ++n;
-      if (text.empty()) continue;
+      if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+      ++results;
       try {
         json l = json::parse(text);
         if (const std::string why = resultLineProblem(l); !why.empty())
@@ -130,10 +135,23 @@ std::vector<json> readLines(const std::vector<std::string>& files) {
         throw UsageError(f + ":" + std::to_string(n) + ": not a result line (" + e.what() + ")");
       }
     }
+    if (results == 0) empty.push_back(f);
   }
+  if (byRun.empty()) {
+    std::string names;
+    for (const auto& f : files) names += (names.empty() ? "" : ", ") + f;
+    throw UsageError("--merge: no result lines in " + names);
+  }
+  for (const auto& f : empty) std::fprintf(stderr, "warning: %s: no result lines\n", f.c_str());
   std::vector<json> out;
   for (auto& [i, l] : byRun) out.push_back(std::move(l));
   return out;
+}
+
+int batchExitCode(const std::vector<json>& lines) {
+  for (const auto& l : lines)
+    if (l.value("feasible", false) && !l.value("success", false)) return kExitMissionFailed;
+  return kExitOk;
 }
 
 }  // namespace quadnav::app

@@ -90,9 +90,11 @@ add_test(NAME report_flight_run
 add_test(NAME report_batch_run
   COMMAND $<TARGET_FILE:quadnav> verify --runs 4 --obstacles 1-4 --seed 7 --jobs 2
           --out ${REPORT_DIR}/batch.jsonl)
+# failures.jsonl holds failed runs: the merge exits 1, as the batch would have, and writes the page.
 add_test(NAME report_batch_merge
-  COMMAND $<TARGET_FILE:quadnav> verify --merge ${REPORT_DIR}/batch.jsonl
-          ${CMAKE_CURRENT_SOURCE_DIR}/browser/failures.jsonl --report ${REPORT_DIR}/batch.html)
+  COMMAND sh -c "\"$0\" verify --merge \"$1\" \"$2\" --report \"$3\"; test $? -eq 1"
+          $<TARGET_FILE:quadnav> ${REPORT_DIR}/batch.jsonl
+          ${CMAKE_CURRENT_SOURCE_DIR}/browser/failures.jsonl ${REPORT_DIR}/batch.html)
 set_tests_properties(report_flight_run PROPERTIES FIXTURES_SETUP report_flight)
 set_tests_properties(report_batch_run PROPERTIES FIXTURES_SETUP report_batch_runs)
 set_tests_properties(report_batch_merge PROPERTIES FIXTURES_REQUIRED report_batch_runs

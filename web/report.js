@@ -274,10 +274,11 @@
   function batchReport(d) {
     const t = d.totals;
     root.appendChild(el('h1', {}, 'quadnav verify: ' + t.runs + ' runs'));
-    root.appendChild(el('div', { class: 'verdict ' + (t.success === t.feasible ? 'ok' : 'fail') },
-      'success ' + t.success + ' / ' + t.feasible + ' feasible = ' +
-      fmt(100 * t.rate, 4) + ' % (95 % Wilson interval ' + fmt(100 * t.interval[0], 4) + ' – ' +
-      fmt(100 * t.interval[1], 4) + ' %)'));
+    root.appendChild(el('div', { class: 'verdict ' + (t.feasible > 0 && t.success === t.feasible ? 'ok' : 'fail') },
+      t.feasible === 0 ? 'success: no feasible run, no success rate' :
+        'success ' + t.success + ' / ' + t.feasible + ' feasible = ' +
+        fmt(100 * t.rate, 4) + ' % (95 % Wilson interval ' + fmt(100 * t.interval[0], 4) + ' – ' +
+        fmt(100 * t.interval[1], 4) + ' %)'));
     if (d.settings && d.settings.length) {
       root.appendChild(el('p', { class: 'settings' }, d.settings.map((b) =>
         'seed ' + b.seed + ', ' + b.runs + ' runs, obstacles ' + b.obstacles + ', perturbation ' +

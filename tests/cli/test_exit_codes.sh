@@ -218,6 +218,20 @@ expect 0 "appears again" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/s0.jsonl"
 "$Q" verify --runs 2 --obstacles 1-2 --seed 7 --wind 1 --estimate wind --out "$tmp/w.jsonl" >/dev/null 2>&1
 n0=$(wc -l < "$tmp/s0.jsonl")
 expect 0 "verify   $((n0 + 2)) runs" -- "$Q" verify --merge "$tmp/s0.jsonl" "$tmp/w.jsonl"
+# A merge of files without result lines is bad input (nothing written); one empty file among
+# others is a warning; a merge exits as the batch would have (1: a feasible run failed).
+: > "$tmp/empty.jsonl"
+expect 2 "no result lines in $tmp/empty.jsonl" -- "$Q" verify --merge "$tmp/empty.jsonl" --out "$tmp/none.jsonl"
+[ -e "$tmp/none.jsonl" ] && { echo "FAIL: a merge of nothing wrote a file"; fail=1; }
+expect 0 "warning: $tmp/empty.jsonl: no result lines" -- "$Q" verify --merge "$tmp/empty.jsonl" "$tmp/s0.jsonl"
+python3 - "$tmp/s0.jsonl" "$tmp/failed.jsonl" <<'PY'
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+lines[0]["success"] = False
+lines[0]["failures"] = ["target window missed at t = 8.00 s"]
+open(sys.argv[2], "w").write("".join(json.dumps(l) + "\n" for l in lines))
+PY
+expect 1 "success  $((n0 - 1)) / $n0 feasible" -- "$Q" verify --merge "$tmp/failed.jsonl"
 # Limits (configurable): course size, obstacle count, grid cells, wall-clock time per command and
 # per verify run; a time limit ends the command with exit 1, a message and no output file.
 expect 2 "4 obstacles exceed the limit of 3" -- "$Q" check "$C/default.json" --max-obstacles 3
