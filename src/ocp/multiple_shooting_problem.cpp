@@ -211,14 +211,13 @@ void MultipleShootingProblem::hessianValues(const double* z, double sigma, const
 
 Eigen::VectorXd MultipleShootingProblem::pack(const Trajectory& tr) const {
   const int N = horizon();
-  const double uh = hover();
+  const Input& uh = hover();
   Eigen::VectorXd z(kStage * N + kNx);
   for (int k = 0; k <= N; ++k) {
     const int kk = std::min<int>(k, static_cast<int>(tr.x.size()) - 1);
     z.segment<kNx>(kStage * k) = tr.x[kk];
     if (k == N) break;
-    const Input u = tr.u.empty() ? Input::Constant(uh)
-                                 : tr.u[std::min<int>(k, static_cast<int>(tr.u.size()) - 1)];
+    const Input u = tr.u.empty() ? uh : tr.u[std::min<int>(k, static_cast<int>(tr.u.size()) - 1)];
     z.segment<kNu>(kStage * k + kU) = u;
     z[kStage * k + kS] = std::max(0.0, u.sum() - total_thrust_max_);
   }

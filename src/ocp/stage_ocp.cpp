@@ -33,7 +33,7 @@ void StageOcp::configure(int N, double t0, const State& x0, const Params& theta)
   t0_ = t0;
   x0_ = x0;
   theta_ = theta;
-  u_hover_ = hoverThrust(theta);
+  u_hover_ = hoverInput(theta);
 }
 
 void StageOcp::setTerminalReference(const Eigen::Vector3d* r) {
@@ -49,7 +49,7 @@ double StageOcp::cost(int k, const StageVector& w) const {
   double f = 0.0;
   if (k < N_) {
     for (int i = 0; i < kNu; ++i)
-      f += opt_.effort_weight * (w[kU + i] - u_hover_) * (w[kU + i] - u_hover_);
+      f += opt_.effort_weight * (w[kU + i] - u_hover_[i]) * (w[kU + i] - u_hover_[i]);
   }
   for (int i = 0; i < 3; ++i) f += opt_.rate_weight * w[kRateP + i] * w[kRateP + i];
   if (k < N_) f += opt_.thrust_penalty * w[kSlack];
@@ -73,7 +73,7 @@ void StageOcp::costDerivatives(int k, const StageVector& w, StageVector& g, Stag
     return;
   }
   for (int i = 0; i < kNu; ++i) {
-    g[kU + i] = 2.0 * opt_.effort_weight * (w[kU + i] - u_hover_);
+    g[kU + i] = 2.0 * opt_.effort_weight * (w[kU + i] - u_hover_[i]);
     h[kU + i] = 2.0 * opt_.effort_weight;
   }
   g[kSlack] = opt_.thrust_penalty;

@@ -2,6 +2,7 @@
 
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
+#include "quadnav/solvers/sqp_solver.hpp"
 #include "tests/bundled_courses.hpp"
 
 namespace quadnav {
@@ -46,6 +47,29 @@ TEST(ConditionEstimates, AWeakRotorIsLearnedAndTheCourseIsFlown) {
   const int k = static_cast<int>(std::ceil(f.t / c.timing.sample_time - 1e-9)) - 1;
   EXPECT_EQ(lost.violation_input, lost.steps[k].input_source);
   EXPECT_FALSE(lost.violation_input.empty());
+}
+
+// Rotor 2 loses 40 %. Its torque-free hover command is then 1/0.6 of the others': the effort is
+// measured from it, rotor by rotor, so the plans balance the yaw torque the weak rotor leaves.
+// Measured from one hover thrust for all four (before 2026-12-23), the plans spent less on
+// rotor 2 and let the vehicle spin up: 6.1 rad/s about z with the Riccati solver, 18 rad/s
+// with RTI, whose flight was lost.
+TEST(ConditionEstimates, AWeakRotorIsBalancedInsteadOfSpinningUp) {
+  const Course c = bundledCourse("default");
+  ClosedLoopOptions o;
+  setRotorFault(o.faults, "2:0.6@3.0");
+  o.ekf.estimate_rotors = true;
+  RiccatiSolver riccati;
+  SqpOptions gauss_newton;  // RTI as the program runs it
+  gauss_newton.hessian = HessianApproximation::kGaussNewton;
+  RtiSolver rti(gauss_newton);
+  for (OcpSolver* solver : {static_cast<OcpSolver*>(&riccati), static_cast<OcpSolver*>(&rti)}) {
+    const FlightResult r = flyClosedLoop(c, perturbed(c, 0.1, 1), astarGuess(c), o, *solver);
+    EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
+    double r_max = 0.0;
+    for (const State& x : r.plant.x) r_max = std::max(r_max, std::abs(x[kRateR]));
+    EXPECT_LT(r_max, 1.0);  // rad/s
+  }
 }
 
 // A steady 3 m/s wind with gusts: estimating the air's velocity, the EKF finds its direction and

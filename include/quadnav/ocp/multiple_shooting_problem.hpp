@@ -57,8 +57,8 @@ class MultipleShootingProblem : public SparseNlp {
   bool inTerminalWindow(int k) const { return stages_.inTerminalWindow(k); }
   /// Whether the soft total-thrust limit can bind (see StageOcp).
   bool thrustLimitActive() const { return stages_.thrustLimitActive(); }
-  /// Hover thrust per rotor of θ.
-  double hover() const { return stages_.hover(); }
+  /// The torque-free hover commands of θ (StageOcp::hover).
+  const Input& hover() const { return stages_.hover(); }
 
   /// The decision vector of a trajectory (N + 1 states, N inputs); slacks set to the
   /// thrust excess, x_0 replaced by the fixed initial state.

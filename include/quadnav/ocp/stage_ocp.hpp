@@ -26,6 +26,7 @@ using RowJacobian = Eigen::Matrix<double, Eigen::Dynamic, kNw, Eigen::RowMajor>;
 
 /// Stages k = 0..N of
 ///   min  Σ_{k<N} ℓ(w_k) + ℓ_N(x_N),  ℓ = w_u ‖u − u_h(θ)‖² + w_ω ‖ω‖² + w_s s,  ℓ_N = w_ω ‖ω_N‖²
+///   (u_h(θ): hoverInput, the commands of torque-free hover, rotor by rotor)
 ///   s.t. x_0 = x̂,  x_{k+1} = F(x_k, u_k, θ)                       (RK4 over T_s)
 ///        lower_k ≤ w_k ≤ upper_k                                    (bounds())
 ///        row_lower_k ≤ c_k(w_k) ≤ row_upper_k                       (rows())
@@ -55,7 +56,9 @@ class StageOcp {
   const State& initialState() const { return x0_; }
   const Params& params() const { return theta_; }
   const OcpOptions& options() const { return opt_; }
-  double hover() const { return u_hover_; }
+  /// The commands of torque-free hover under θ (hoverInput: each rotor's hover thrust over its
+  /// effectiveness), the effort's reference.
+  const Input& hover() const { return u_hover_; }
   const std::vector<ObstacleConstraint>& obstacleConstraints() const { return obstacles_; }
   /// Whether the terminal window binds node k: t_k ≥ T_t − terminal_margin_steps·T_s and
   /// k ≥ terminal_first_node.
@@ -135,7 +138,7 @@ class StageOcp {
   double t0_ = 0.0;
   State x0_ = State::Zero();
   Params theta_;
-  double u_hover_ = 0.0;
+  Input u_hover_ = Input::Zero();
   bool has_reference_ = false;
   Eigen::Vector3d reference_ = Eigen::Vector3d::Zero();
 };
