@@ -52,6 +52,15 @@ HoverLqr::HoverLqr(const Params& theta, double dt, const VehicleLimits& limits)
 Input HoverLqr::track(const State& x, const State& x_ref, const Input& u_ref) const {
   State e = x - x_ref;
   e[kYaw] = std::remainder(e[kYaw], 2.0 * std::numbers::pi);
+  // The model is the same in every heading (gravity and drag do not turn with it; φ and θ are
+  // taken in the yawed frame): K, made at yaw 0, acts on the horizontal errors seen from the
+  // reference's heading, Rz(ψ_ref)ᵀ e.
+  const double c = std::cos(x_ref[kYaw]), s = std::sin(x_ref[kYaw]);
+  for (const int i : {kPx, kVx}) {
+    const double ex = e[i], ey = e[i + 1];
+    e[i] = c * ex + s * ey;
+    e[i + 1] = -s * ex + c * ey;
+  }
   const Input u = u_ref + K_ * e;
   return u.cwiseMax(limits_.thrust_min).cwiseMin(limits_.thrust_max);
 }
@@ -59,6 +68,7 @@ Input HoverLqr::track(const State& x, const State& x_ref, const Input& u_ref) co
 Input HoverLqr::hold(const State& x, const Eigen::Vector3d& p) const {
   State ref = State::Zero();
   ref.segment<3>(kPx) = p;
+  ref[kYaw] = x[kYaw];  // the heading it has: braking needs none in particular
   return track(x, ref, u_hover_);
 }
 

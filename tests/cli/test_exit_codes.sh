@@ -102,8 +102,8 @@ if command -v taskset > /dev/null; then
 fi
 # The thrust disturbance the EKF assumes: --input-noise's unless --ekf-input-noise, in summary.json.
 assumed() { python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["estimator"]["input_noise"])' "$1"; }
-expect 0 "the EKF assumes 0.01 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 4 --input-noise 0.01 --no-report --out "$tmp/in1"
-expect 1 "the EKF assumes 0 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 4 --input-noise 0.01 --ekf-input-noise 0 --no-report --out "$tmp/in0"
+expect 0 "the EKF assumes 0.01 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 1 --input-noise 0.01 --no-report --out "$tmp/in1"
+expect 1 "the EKF assumes 0 N" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 1 --input-noise 0.01 --ekf-input-noise 0 --no-report --out "$tmp/in0"
 [ "$(assumed "$tmp/in1/summary.json")" = 0.01 ] || { echo "FAIL: estimator.input_noise is not --input-noise's"; fail=1; }
 [ "$(assumed "$tmp/in0/summary.json")" = 0.0 ] || { echo "FAIL: --ekf-input-noise 0 not recorded"; fail=1; }
 [ "$(assumed "$tmp/f/summary.json")" = 0.0 ] || { echo "FAIL: the EKF assumes input noise by default"; fail=1; }

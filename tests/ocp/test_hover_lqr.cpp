@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "quadnav/model/discrete_model.hpp"
 #include "quadnav/ocp/hover_lqr.hpp"
 
@@ -47,6 +49,49 @@ TEST(HoverLqr, BrakesToAndHoldsThePointOnAPerturbedVehicle) {
   EXPECT_LT((x.head<3>() - p).norm(), 0.1);
   EXPECT_LT(x.segment<3>(kVx).norm(), 0.02);
   EXPECT_LT(worst, 0.6);
+}
+
+// The same braking with the vehicle turned about z (its heading is free in the plans and drifts
+// under a weak rotor): the model is the same in any heading, so the gain, made at yaw 0, acts on
+// the errors in the vehicle's heading frame, and a hold keeps the heading it finds. A gain
+// applied to world-frame errors at 2.5 rad tilts the vehicle the wrong way.
+TEST(HoverLqr, BrakesToAndHoldsThePointInAnyHeading) {
+  const Params nominal = nominalParams();
+  const HoverLqr lqr(nominal, 0.1, limits());
+  for (const double yaw : {0.8, 1.6, 2.5, -3.0, 12.7}) {
+    State x = State::Zero();
+    x[kYaw] = yaw;
+    x[kVx] = 1.0;
+    x[kVy] = -0.5;
+    x[kRateR] = 1.0;  // turning, too
+    x[kPz] = -2.0;
+    const Eigen::Vector3d p(0.5, 0.0, -2.0);
+    double worst = 0.0;
+    for (int k = 0; k < 150; ++k) {
+      const Input u = lqr.hold(x, p);
+      for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, nominal, 0.01);
+      worst = std::max(worst, (x.head<3>() - p).norm());
+      ASSERT_TRUE(x.allFinite());
+    }
+    EXPECT_LT((x.head<3>() - p).norm(), 0.05) << "yaw " << yaw;
+    EXPECT_LT(x.segment<3>(kVx).norm(), 0.02) << "yaw " << yaw;
+    EXPECT_LT(std::abs(x[kRateR]), 0.02) << "yaw " << yaw;
+    EXPECT_LT(worst, 0.8) << "yaw " << yaw;
+  }
+  // Tracking a reference turned by ψ: the same gain on the errors in the reference's heading.
+  State ref = State::Zero();
+  ref[kYaw] = 2.0;
+  ref.head<3>() << 1.0, 1.0, -2.0;
+  State x = ref;
+  x[kPx] += 0.3;
+  State turned = State::Zero();
+  turned.head<3>() = ref.head<3>();
+  turned[kPx] += 0.3 * std::cos(2.0);  // the same offset seen from a heading of 0
+  turned[kPy] -= 0.3 * std::sin(2.0);
+  State ref0 = ref;
+  ref0[kYaw] = 0.0;
+  const Input u = Input::Constant(hoverThrust(nominal));
+  EXPECT_TRUE(lqr.track(x, ref, u).isApprox(lqr.track(turned, ref0, u), 1e-12));
 }
 
 }  // namespace

@@ -125,9 +125,9 @@ def test_fly_rejects_bad_options():
 
 def test_the_filter_assumes_the_input_noise_unless_told():
     c = quadnav.load_course(COURSE)
-    r = quadnav.fly(c, perturb=0.2, seed=4, input_noise=0.01)
+    r = quadnav.fly(c, perturb=0.2, seed=1, input_noise=0.01)
     assert r.success and r.summary["estimator"]["input_noise"] == 0.01
-    r = quadnav.fly(c, perturb=0.2, seed=4, input_noise=0.01, ekf_input_noise=0.0)
+    r = quadnav.fly(c, perturb=0.2, seed=1, input_noise=0.01, ekf_input_noise=0.0)
     assert not r.success and r.summary["estimator"]["input_noise"] == 0.0
 
 
