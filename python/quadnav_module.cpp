@@ -119,7 +119,8 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
 FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std::string& noise,
                   const std::string& solver, const std::string& hessian, const std::string& delay,
                   double input_noise, bool estimator, double resolution, int presolve,
-                  std::optional<double> ekf_input_noise) {
+                  std::optional<double> ekf_input_noise, const std::string& rotor_fault,
+                  double wind, double outliers, double dropout, const std::string& estimate) {
   if (std::isnan(perturb) || perturb > 1.0)
     throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
   if (presolve < 0) throw py::value_error("presolve must be >= 0 (iterations; 0: none)");
@@ -140,6 +141,33 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   if (ekf_input_noise && !(*ekf_input_noise >= 0.0))
     throw py::value_error("ekf_input_noise must be >= 0 (or None: input_noise)");
   opt.ekf.input_noise = ekf_input_noise ? *ekf_input_noise : input_noise;
+  // The faults and the estimated conditions, checked as the program's options are.
+  if (!rotor_fault.empty()) try {
+      setRotorFault(opt.faults, rotor_fault);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(std::string("rotor_fault ") + e.what());
+    }
+  if (!(wind >= 0.0 && wind <= 20.0)) throw py::value_error("wind must be in [0, 20] m/s");
+  if (!(outliers >= 0.0 && outliers <= 1.0)) throw py::value_error("outliers must be in [0, 1]");
+  if (!(dropout >= 0.0 && dropout <= 1.0)) throw py::value_error("dropout must be in [0, 1]");
+  opt.faults.wind_speed = wind;
+  opt.faults.outlier_prob = outliers;
+  opt.faults.dropout_prob = dropout;
+  std::string estimated;  // as summary.json's control.estimate: "rotors", "wind", "rotors,wind"
+  for (std::size_t pos = 0; pos < estimate.size();) {
+    const std::size_t end = std::min(estimate.find(',', pos), estimate.size());
+    const std::string e = estimate.substr(pos, end - pos);
+    if (e == "rotors")
+      opt.ekf.estimate_rotors = true;
+    else if (e == "wind")
+      opt.ekf.estimate_wind = true;
+    else if (!(e == "none" && estimate == "none"))
+      throw py::value_error("estimate must be 'rotors', 'wind', 'rotors,wind' or '', got '" +
+                            estimate + "'");
+    pos = end + 1;
+  }
+  if (opt.ekf.estimate_rotors) estimated = "rotors";
+  if (opt.ekf.estimate_wind) estimated += estimated.empty() ? "wind" : ",wind";
   opt.seed = seed;
   opt.use_estimator = estimator;
   const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
@@ -164,22 +192,25 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.plant_substeps = opt.plant_substeps;
   // RiccatiOptions' one thread: the module's callers run flights side by side.
   setup.riccati_threads = takesRiccatiOptions(solver) ? RiccatiOptions{}.threads : 0;
-  setup.control = {
-      {"solver", solver},
-      {"hessian",
-       solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian)) : nlohmann::json()},
-      {"delay", delay},
-      {"presolve", presolve},
-      {"rti_theta", rtiThetaJson(solver, *s)},
-      {"deterministic", opt.delay != DelayMode::kMeasured},
-      {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
-      {"terminal_first_node", opt.nmpc.ocp.terminal_first_node},
-      {"guess", "astar"},
-      {"horizon", "shrinking"},
-      {"estimator", estimator},
-      {"estimate", "none"},
-      {"faults",  // the module flies without injected faults
-       {{"rotor_fault", nullptr}, {"wind_mps", 0.0}, {"outliers", 0.0}, {"dropout", 0.0}}}};
+  setup.control = {{"solver", solver},
+                   {"hessian", solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian))
+                                                 : nlohmann::json()},
+                   {"delay", delay},
+                   {"presolve", presolve},
+                   {"rti_theta", rtiThetaJson(solver, *s)},
+                   {"deterministic", opt.delay != DelayMode::kMeasured},
+                   {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
+                   {"terminal_first_node", opt.nmpc.ocp.terminal_first_node},
+                   {"guess", "astar"},
+                   {"horizon", "shrinking"},
+                   {"estimator", estimator},
+                   {"estimate", estimated.empty() ? "none" : estimated},
+                   {"faults",
+                    {{"rotor_fault",
+                      rotor_fault.empty() ? nlohmann::json(nullptr) : nlohmann::json(rotor_fault)},
+                     {"wind_mps", wind},
+                     {"outliers", outliers},
+                     {"dropout", dropout}}}};
   FlightOutcome out;
   out.success = r.verdict.success;
   std::vector<Eigen::VectorXd> plant(r.plant.t.size());
@@ -294,11 +325,15 @@ PYBIND11_MODULE(quadnav, m) {
         py::arg("noise") = "default", py::arg("solver") = "riccati", py::arg("hessian") = "",
         py::arg("delay") = "none", py::arg("input_noise") = 0.0, py::arg("estimator") = true,
         py::arg("resolution") = 0.1, py::arg("presolve") = 0,
-        py::arg("ekf_input_noise") = py::none(),
+        py::arg("ekf_input_noise") = py::none(), py::arg("rotor_fault") = "", py::arg("wind") = 0.0,
+        py::arg("outliers") = 0.0, py::arg("dropout") = 0.0, py::arg("estimate") = "",
         "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"
         "course's true_vehicle) with the seed's noise, as `quadnav fly` with the same arguments\n"
         "(the same plant trajectory, bit for bit). delay: 'none', 'measured' or a number of\n"
         "steps as a string. presolve: the first step's problem solved before t = 0 with up to\n"
         "this many iterations (0: none), as `--presolve`. ekf_input_noise: the thrust\n"
-        "disturbance the EKF assumes (None: input_noise), as `--ekf-input-noise`.");
+        "disturbance the EKF assumes (None: input_noise), as `--ekf-input-noise`. rotor_fault\n"
+        "('I:F@T'), wind [m/s], outliers and dropout (probabilities) inject the faults of\n"
+        "`--rotor-fault`, `--wind`, `--outliers`, `--dropout`; estimate ('rotors', 'wind',\n"
+        "'rotors,wind') is `--estimate`.");
 }

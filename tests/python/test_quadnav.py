@@ -91,6 +91,32 @@ def test_fly_matches_the_program_bit_for_bit(tmp_path):
     assert summary["compute"]["riccati_threads"] >= 1
 
 
+def test_faults_and_estimated_conditions_as_the_program_flies_them(tmp_path):
+    c = quadnav.load_course(COURSE)
+    args = dict(perturb=0.1, seed=2, rotor_fault="2:0.7@3.0", wind=2.0, outliers=0.05,
+                dropout=0.1, estimate="rotors,wind")
+    r = quadnav.fly(c, **args)
+    assert r.success
+    assert r.summary["control"]["estimate"] == "rotors,wind"
+    assert r.summary["control"]["faults"] == {"rotor_fault": "2:0.7@3.0", "wind_mps": 2.0,
+                                              "outliers": 0.05, "dropout": 0.1}
+    subprocess.run([os.environ["QUADNAV"], "fly", COURSE, "--perturb", "0.1", "--seed", "2",
+                    "--rotor-fault", "2:0.7@3.0", "--wind", "2", "--outliers", "0.05",
+                    "--dropout", "0.1", "--estimate", "rotors,wind", "--no-report", "--out",
+                    str(tmp_path)], check=True, capture_output=True)
+    with open(tmp_path / "plant.csv") as f:
+        program = np.array([[float(v) for v in row] for row in list(csv.reader(f))[1:]])
+    assert np.array_equal(program, r.plant)  # bit for bit
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("success", "params_true", "params_estimated", "control", "estimator"):
+        assert summary[key] == r.summary[key], key
+    for bad, word in ((dict(rotor_fault="5:0.5@1"), "rotor_fault"), (dict(wind=-1.0), "wind"),
+                      (dict(outliers=float("nan")), "outliers"), (dict(dropout=2.0), "dropout"),
+                      (dict(estimate="rotor"), "estimate")):
+        with pytest.raises(ValueError, match=word):
+            quadnav.fly(c, **bad)
+
+
 def test_the_real_time_iteration_reports_its_phases():
     c = quadnav.load_course(COURSE)
     r = quadnav.fly(c, perturb=0.2, seed=3, solver="rti", hessian="gauss-newton")
