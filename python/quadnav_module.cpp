@@ -40,9 +40,44 @@ std::string hessianFor(const std::string& solver, const std::string& hessian) {
   return hessian.empty() ? defaultHessian(solver) : hessian;
 }
 
-std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian) {
+/// A solver's options as `--riccati`, `--sqp` and `--ipopt` take them: {key: value} dicts, each
+/// value as Python writes it (1e-08, 3, "on"), checked by the same parsers.
+struct SolverOptions {
+  py::dict riccati, sqp, ipopt;
+};
+
+std::vector<std::string> keyValues(const py::dict& d) {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : d)
+    out.push_back(py::str(k).cast<std::string>() + "=" + py::str(v).cast<std::string>());
+  return out;
+}
+
+/// The threads the solver's Riccati loops take (0 for IPOPT and SQP), as summary.json says.
+int riccatiThreads(const std::string& solver, const SolverOptions& o) {
+  if (!takesRiccatiOptions(solver)) return 0;
+  RiccatiOptions r;  // one thread unless told: the module's callers run flights side by side
+  for (const std::string& kv : keyValues(o.riccati)) setRiccatiOption(r, kv);
+  return r.threads;
+}
+
+std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian,
+                                      const SolverOptions& o) {
+  if (!o.riccati.empty() && !takesRiccatiOptions(solver))
+    throw py::value_error(
+        "riccati options apply to solver 'riccati' (and rti's first solve), not '" + solver + "'");
+  if (!o.sqp.empty() && solver != "sqp" && solver != "rti")
+    throw py::value_error("sqp options apply to solver 'sqp' or 'rti', not '" + solver + "'");
+  if (!o.ipopt.empty() && solver != "ipopt")
+    throw py::value_error("ipopt options apply to solver 'ipopt', not '" + solver + "'");
   try {
-    return makeOcpSolver(solver, hessian);
+    RiccatiOptions r;
+    for (const std::string& kv : keyValues(o.riccati)) setRiccatiOption(r, kv);
+    SqpOptions q;
+    for (const std::string& kv : keyValues(o.sqp)) setSqpOption(q, kv);
+    IpoptSettings i = defaultIpoptSettings();
+    for (const std::string& kv : keyValues(o.ipopt)) i.options.push_back(parseIpoptOption(kv));
+    return makeOcpSolver(solver, hessian, r, q, i);
   } catch (const std::invalid_argument& e) {
     throw py::value_error(e.what());
   }
@@ -90,10 +125,12 @@ struct FlightOutcome {
 };
 
 SolveOutcome solve(const Course& c, const std::string& solver, const std::string& hessian,
-                   double resolution, int max_iter) {
+                   double resolution, int max_iter, const py::dict& riccati, const py::dict& sqp,
+                   const py::dict& ipopt) {
+  const SolverOptions so{riccati, sqp, ipopt};
   if (max_iter <= 0) throw py::value_error("max_iter must be > 0");
   const PlanResult plan = planOrRaise(c, resolution);
-  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
+  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian, so);
   OpenLoopSolution ol;
   SolutionCheck chk;
   {
@@ -105,7 +142,7 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
   SolveSetup setup;
   setup.solver = solver;
   setup.hessian = hessianFor(solver, hessian);
-  setup.riccati_threads = takesRiccatiOptions(solver) ? RiccatiOptions{}.threads : 0;
+  setup.riccati_threads = riccatiThreads(solver, so);
   setup.plan = &plan;
   const nlohmann::json summary = solveSummary(c, ol, chk, setup);
   SolveOutcome out;
@@ -120,7 +157,9 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
                   const std::string& solver, const std::string& hessian, const std::string& delay,
                   double input_noise, bool estimator, double resolution, int presolve,
                   std::optional<double> ekf_input_noise, const std::string& rotor_fault,
-                  double wind, double outliers, double dropout, const std::string& estimate) {
+                  double wind, double outliers, double dropout, const std::string& estimate,
+                  const py::dict& riccati, const py::dict& sqp, const py::dict& ipopt) {
+  const SolverOptions so{riccati, sqp, ipopt};
   if (std::isnan(perturb) || perturb > 1.0)
     throw py::value_error("perturb must be in [0, 1] (or < 0: true_vehicle)");
   if (presolve < 0) throw py::value_error("presolve must be >= 0 (iterations; 0: none)");
@@ -170,7 +209,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   if (opt.ekf.estimate_wind) estimated += estimated.empty() ? "wind" : ",wind";
   opt.seed = seed;
   opt.use_estimator = estimator;
-  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian);
+  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian, so);
   const Params truth = flightParams(c, perturb, false, seed);
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult plan = planOrRaise(c, resolution);
@@ -190,8 +229,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.ekf_input_noise = opt.ekf.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
-  // RiccatiOptions' one thread: the module's callers run flights side by side.
-  setup.riccati_threads = takesRiccatiOptions(solver) ? RiccatiOptions{}.threads : 0;
+  setup.riccati_threads = riccatiThreads(solver, so);
   setup.control = {{"solver", solver},
                    {"hessian", solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian))
                                                  : nlohmann::json()},
@@ -309,10 +347,13 @@ PYBIND11_MODULE(quadnav, m) {
       .def_readonly("inputs", &SolveOutcome::inputs, "(N, 4) rotor thrusts [N].")
       .def_readonly("summary", &SolveOutcome::summary, "dict: summary.json of quadnav solve.");
   m.def("solve", &solve, py::arg("course"), py::arg("solver") = "riccati", py::arg("hessian") = "",
-        py::arg("resolution") = 0.1, py::arg("max_iter") = 200,
+        py::arg("resolution") = 0.1, py::arg("max_iter") = 200, py::arg("riccati") = py::dict(),
+        py::arg("sqp") = py::dict(), py::arg("ipopt") = py::dict(),
         "One open-loop optimisation of the whole course from its start, seeded by A*\n"
         "(as `quadnav solve`). solver: 'riccati', 'ipopt', 'sqp' or 'rti'; hessian: 'exact' or\n"
-        "'gauss-newton' ('': the solver's default, gauss-newton for rti, else exact).");
+        "'gauss-newton' ('': the solver's default, gauss-newton for rti, else exact). riccati,\n"
+        "sqp, ipopt: the solver's options as dicts, e.g. riccati={'tol': 1e-8}, as\n"
+        "`--riccati tol=1e-8`.");
   py::class_<FlightOutcome>(m, "FlightResult", "A closed-loop flight.")
       .def_readonly("success", &FlightOutcome::success)
       .def_readonly("plant", &FlightOutcome::plant,
@@ -327,6 +368,7 @@ PYBIND11_MODULE(quadnav, m) {
         py::arg("resolution") = 0.1, py::arg("presolve") = 0,
         py::arg("ekf_input_noise") = py::none(), py::arg("rotor_fault") = "", py::arg("wind") = 0.0,
         py::arg("outliers") = 0.0, py::arg("dropout") = 0.0, py::arg("estimate") = "",
+        py::arg("riccati") = py::dict(), py::arg("sqp") = py::dict(), py::arg("ipopt") = py::dict(),
         "Flies the closed loop (EKF + NMPC) against a plant perturbed by `perturb` (< 0: the\n"
         "course's true_vehicle) with the seed's noise, as `quadnav fly` with the same arguments\n"
         "(the same plant trajectory, bit for bit). delay: 'none', 'measured' or a number of\n"
@@ -335,5 +377,6 @@ PYBIND11_MODULE(quadnav, m) {
         "disturbance the EKF assumes (None: input_noise), as `--ekf-input-noise`. rotor_fault\n"
         "('I:F@T'), wind [m/s], outliers and dropout (probabilities) inject the faults of\n"
         "`--rotor-fault`, `--wind`, `--outliers`, `--dropout`; estimate ('rotors', 'wind',\n"
-        "'rotors,wind') is `--estimate`.");
+        "'rotors,wind') is `--estimate`. riccati, sqp, ipopt: the solver's options as dicts,\n"
+        "as `--riccati`, `--sqp`, `--ipopt` key=value.");
 }

@@ -91,6 +91,27 @@ def test_fly_matches_the_program_bit_for_bit(tmp_path):
     assert summary["compute"]["riccati_threads"] >= 1
 
 
+def test_solver_options_as_the_program_takes_them(tmp_path):
+    c = quadnav.load_course(COURSE)
+    tight = {k: 1e-8 for k in ("tol", "constr_viol_tol", "dual_inf_tol", "compl_inf_tol")}
+    loose, fine = quadnav.solve(c), quadnav.solve(c, riccati=tight, max_iter=1000)
+    assert fine.success and fine.summary["iterations"] > loose.summary["iterations"]
+    args = [f"--riccati={k}={v}" for k, v in tight.items()]
+    subprocess.run([os.environ["QUADNAV"], "solve", COURSE, *args, "--max-iter", "1000", "--out",
+                    str(tmp_path)], check=True, capture_output=True)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["objective"] == fine.summary["objective"]
+    assert summary["iterations"] == fine.summary["iterations"]
+    f = quadnav.fly(c, solver="rti", sqp={"rti_damping": 5}, riccati={"threads": 2})
+    assert f.success and f.summary["compute"]["riccati_threads"] == 2
+    for bad, word in ((dict(riccati={"toll": 1}), "unknown option 'toll'"),
+                      (dict(solver="ipopt", riccati={"tol": 1}), "apply to solver 'riccati'"),
+                      (dict(solver="sqp", sqp={"qp_tol": -1}), "qp_tol"),
+                      (dict(solver="ipopt", ipopt={"tol": "nan"}), "IPOPT option 'tol'")):
+        with pytest.raises(ValueError, match=word):
+            quadnav.solve(c, **bad)
+
+
 def test_faults_and_estimated_conditions_as_the_program_flies_them(tmp_path):
     c = quadnav.load_course(COURSE)
     args = dict(perturb=0.1, seed=2, rotor_fault="2:0.7@3.0", wind=2.0, outliers=0.05,
