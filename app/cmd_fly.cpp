@@ -95,6 +95,7 @@ FlightSetup flightSetup(const FlyArgs& a, const ClosedLoopOptions& opt, const Oc
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", a.control.terminal_margin},
                    {"terminal_first_node", a.control.terminal_first_node},
+                   {"terminal_scale", a.control.terminal_scale},
                    {"guess", a.control.guess},
                    {"horizon", a.control.horizon},
                    {"estimator", !a.no_estimator},

@@ -54,6 +54,11 @@ void addControlOptions(CLI::App* cmd, ControlArgs& a, bool with_mpc) {
                   "after the measured state)")
       ->check(positive())
       ->capture_default_str();
+  cmd->add_option("--terminal-scale", a.terminal_scale,
+                  "Half-width of the NMPC's terminal window as a fraction of the target "
+                  "tolerance (the margin left to estimation error and disturbances)")
+      ->check(between(0.01, 1.0))
+      ->capture_default_str();
   cmd->add_option("--tilt-max", a.tilt_max, "Bound on |roll| and |pitch| [rad]")
       ->check(positive())
       ->capture_default_str();
@@ -228,6 +233,7 @@ NmpcOptions nmpcOptions(const ControlArgs& a) {
   o.ocp.obstacle_sharpness = a.sharpness;
   o.ocp.terminal_margin_steps = a.terminal_margin;
   o.ocp.terminal_first_node = a.terminal_first_node;
+  o.ocp.terminal_tolerance_scale = a.terminal_scale;
   o.ocp.tilt_max = a.tilt_max;
   o.cold_max_iterations = a.cold_iterations;
   o.warm_max_iterations = a.warm_iterations;
@@ -302,6 +308,7 @@ std::string controlFlags(const ControlArgs& a) {
   number("--sharpness", a.sharpness, d.sharpness);
   number("--terminal-margin", a.terminal_margin, d.terminal_margin);
   number("--terminal-first-node", a.terminal_first_node, d.terminal_first_node);
+  number("--terminal-scale", a.terminal_scale, d.terminal_scale);
   number("--tilt-max", a.tilt_max, d.tilt_max);
   number("--resolution", a.resolution, d.resolution);
   number("--max-iter", a.cold_iterations, d.cold_iterations);

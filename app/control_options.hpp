@@ -25,6 +25,7 @@ struct ControlArgs {
   double sharpness = OcpOptions{}.obstacle_sharpness;
   int terminal_margin = OcpOptions{}.terminal_margin_steps;
   int terminal_first_node = OcpOptions{}.terminal_first_node;
+  double terminal_scale = OcpOptions{}.terminal_tolerance_scale;
   double tilt_max = OcpOptions{}.tilt_max;
   std::string guess = "astar";
   double resolution = 0.1;

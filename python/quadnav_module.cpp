@@ -239,6 +239,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
                    {"terminal_first_node", opt.nmpc.ocp.terminal_first_node},
+                   {"terminal_scale", opt.nmpc.ocp.terminal_tolerance_scale},
                    {"guess", "astar"},
                    {"horizon", "shrinking"},
                    {"estimator", estimator},

@@ -119,13 +119,13 @@ for f, want in ((sys.argv[1], 1), (sys.argv[2], 2)):
         assert t == want, f"FAIL: a verify run took {t} threads, not {want}"
 PY
 # A verify run's replay command flies it again, bit for bit, with the controller's options.
-"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --input-noise 0.004 --ekf-input-noise 0.005 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
+"$Q" verify --runs 1 --obstacles 2 --solver rti --sqp rti_theta=prior --effort-weight 500 --tilt-max 0.9 --presolve 80 --input-noise 0.004 --ekf-input-noise 0.005 --terminal-scale 0.5 --out "$tmp/replay.jsonl" > /dev/null 2>&1 || { echo "FAIL: verify for the replay"; fail=1; }
 python3 - "$tmp/replay.jsonl" "$Q" "$tmp/replay" <<'PY' || fail=1
 import json, os, subprocess, sys
 line = json.loads(open(sys.argv[1]).readline())
 cmd = line["replay"]
 for flag in ("--sqp rti_theta=prior", "--effort-weight 500", "--tilt-max 0.9", "--presolve 80",
-             "--input-noise 0.004", "--ekf-input-noise 0.005"):
+             "--input-noise 0.004", "--ekf-input-noise 0.005", "--terminal-scale 0.5"):
     assert flag in cmd, "FAIL: the replay command lacks " + flag + ": " + cmd
 os.makedirs(sys.argv[3], exist_ok=True)
 cmd = cmd.replace("quadnav ", sys.argv[2] + " ") + " --no-report --out out"
@@ -136,6 +136,7 @@ assert (s["success"], s["min_clearance_m"]) == (line["success"], line["min_clear
 assert line["batch"]["presolve"] == 80 and s["control"]["presolve"] == 80, "FAIL: presolve not named"
 assert (line["input_noise"], line["batch"]["ekf_input_noise"]) == (0.004, 0.005), "FAIL: verify's input noise not named"
 assert (s["input_noise"], s["estimator"]["input_noise"]) == (0.004, 0.005), "FAIL: the replay's input noise"
+assert s["control"]["terminal_scale"] == 0.5, "FAIL: the replay's terminal window"
 assert s["compute"]["presolve_iterations"] > 0 and s["compute"]["presolve_status"], \
     "FAIL: no presolve in the replayed flight's summary"
 PY
@@ -269,6 +270,7 @@ expect 2 "--wind: must be a number in \[0, 20\], got nan" -- "$Q" fly "$C/defaul
 expect 2 "--outliers: must be a number in \[0, 1\], got nan" -- "$Q" fly "$C/default.json" --outliers nan --out "$tmp/bad"
 expect 2 "--dropout: must be a number in \[0, 1\], got nan" -- "$Q" verify --runs 1 --dropout nan --out "$tmp/bad.jsonl"
 expect 2 "--deadline: must be a number >= 0, got nan" -- "$Q" plan "$C/default.json" --deadline nan --out "$tmp/bad.csv"
+expect 2 "--terminal-scale: must be a number in \[0.01, 1\], got 1.5" -- "$Q" fly "$C/default.json" --terminal-scale 1.5 --out "$tmp/bad"
 expect 2 "--jobs: must be a number >= 0, got -2" -- "$Q" verify --runs 1 --jobs -2 --out "$tmp/bad.jsonl"
 expect 2 "--time-limit: must be a number >= 0, got -5" -- "$Q" check "$C/default.json" --time-limit -5
 expect 2 "--max-obstacles: must be a number >= 0, got -1" -- "$Q" check "$C/default.json" --max-obstacles -1
