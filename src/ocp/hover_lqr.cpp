@@ -2,9 +2,11 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 #include "quadnav/model/discrete_model.hpp"
 
@@ -23,6 +25,10 @@ MatX stateWeight() {
   return q.asDiagonal();
 }
 constexpr double kInputWeight = 20.0;
+// The largest position [m] and velocity [m/s] errors the gain acts on (horizontal norm, and
+// vertical): braking from 1 m/s it tilts the vehicle by 0.7 rad.
+constexpr double kPositionErrorMax = 0.5;
+constexpr double kVelocityErrorMax = 1.0;
 }  // namespace
 
 HoverLqr::HoverLqr(const Params& theta, double dt, const VehicleLimits& limits)
@@ -61,8 +67,31 @@ Input HoverLqr::track(const State& x, const State& x_ref, const Input& u_ref) co
     e[i] = c * ex + s * ey;
     e[i + 1] = -s * ex + c * ey;
   }
+  // The gain is linear and the vehicle is not: a large position or velocity error asks for more
+  // tilt than the thrust can turn back (braking from 3 m/s it flipped). Each error is clipped
+  // to a ball of the size the gain handles, per axis group, so that the feedback brakes with a
+  // bounded tilt and is linear near the reference.
+  for (const auto& [i, limit] :
+       {std::pair{kPx, kPositionErrorMax}, std::pair{kVx, kVelocityErrorMax}}) {
+    const double h = std::hypot(e[i], e[i + 1]);
+    if (h > limit) {
+      e[i] *= limit / h;
+      e[i + 1] *= limit / h;
+    }
+    e[i + 2] = std::clamp(e[i + 2], -limit, limit);
+  }
   const Input u = u_ref + K_ * e;
-  return u.cwiseMax(limits_.thrust_min).cwiseMin(limits_.thrust_max);
+  // Within the thrust limits with the torque kept before the total: clamping rotor by rotor
+  // unbalanced the torques when the total was low (braking a climb), and the vehicle flipped.
+  // The commands' differences from their mean are kept (scaled down when their spread is wider
+  // than the limits), and the mean moves to fit them in.
+  const double lo = limits_.thrust_min, hi = limits_.thrust_max;
+  const double mean = u.mean();
+  Input d = u.array() - mean;
+  const double spread = d.maxCoeff() - d.minCoeff();
+  if (spread > hi - lo) d *= (hi - lo) / spread;
+  const double m = std::clamp(mean, lo - d.minCoeff(), hi - d.maxCoeff());
+  return (d.array() + m).cwiseMax(lo).cwiseMin(hi);
 }
 
 Input HoverLqr::hold(const State& x, const Eigen::Vector3d& p) const {

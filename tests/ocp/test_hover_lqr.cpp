@@ -94,5 +94,36 @@ TEST(HoverLqr, BrakesToAndHoldsThePointInAnyHeading) {
   EXPECT_TRUE(lqr.track(x, ref, u).isApprox(lqr.track(turned, ref0, u), 1e-12));
 }
 
+// Braking from speed, climbing too: the gain acts on errors clipped to what it handles, and the
+// commands keep their torques when they meet the thrust limits. Before either, the vehicle
+// flipped from 3 m/s (the gain asked for more tilt than it could turn back), and with the
+// climb from 4 m/s (rotor-by-rotor clamping at low total thrust unbalanced the torques).
+TEST(HoverLqr, BrakesFromSpeedWithoutFlipping) {
+  const Params nominal = nominalParams();
+  const HoverLqr lqr(nominal, 0.1, limits());
+  for (const double v : {3.0, 6.0, 8.0}) {
+    for (const double yaw : {0.0, 2.5}) {
+      State x = State::Zero();
+      x[kYaw] = yaw;
+      x[kVx] = v;
+      x[kVz] = -0.7 * v;  // climbing
+      x[kPz] = -2.0;
+      const Eigen::Vector3d p(0.0, 0.0, -2.0);
+      double tilt = 0.0;
+      for (int k = 0; k < 150; ++k) {
+        const Input u = lqr.hold(x, p);
+        EXPECT_TRUE((u.array() >= limits().thrust_min).all() &&
+                    (u.array() <= limits().thrust_max).all());
+        for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, nominal, 0.01);
+        tilt = std::max({tilt, std::abs(x[kRoll]), std::abs(x[kPitch])});
+        ASSERT_TRUE(x.allFinite());
+      }
+      EXPECT_LT(tilt, 1.2) << "v " << v << " yaw " << yaw;
+      EXPECT_LT((x.head<3>() - p).norm(), 0.05) << "v " << v << " yaw " << yaw;
+      EXPECT_LT(x.segment<3>(kVx).norm(), 0.02) << "v " << v << " yaw " << yaw;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace quadnav
