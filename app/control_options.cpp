@@ -262,10 +262,7 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
   o.faults.dropout_prob = a.dropout;
   o.input_noise = a.input_noise;
   o.ekf.input_noise = a.ekf_input_noise >= 0.0 ? a.ekf_input_noise : a.input_noise;
-  for (const std::string& e : a.estimate) {
-    if (e == "rotors") o.ekf.estimate_rotors = true;
-    if (e == "wind") o.ekf.estimate_wind = true;
-  }
+  for (const std::string& e : a.estimate) setEstimated(o.ekf, e);  // CLI11 checked the words
 }
 
 std::string estimateText(const ControlArgs& a) {

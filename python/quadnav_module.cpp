@@ -53,16 +53,14 @@ std::vector<std::string> keyValues(const py::dict& d) {
   return out;
 }
 
-/// The threads the solver's Riccati loops take (0 for IPOPT and SQP), as summary.json says.
-int riccatiThreads(const std::string& solver, const SolverOptions& o) {
-  if (!takesRiccatiOptions(solver)) return 0;
-  RiccatiOptions r;  // one thread unless told: the module's callers run flights side by side
-  for (const std::string& kv : keyValues(o.riccati)) setRiccatiOption(r, kv);
-  return r.threads;
-}
+/// A solver made from its options, and the threads its Riccati loops take (0 for IPOPT and
+/// SQP), as summary.json says.
+struct Solver {
+  std::unique_ptr<OcpSolver> solver;
+  int riccati_threads = 0;
+};
 
-std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::string& hessian,
-                                      const SolverOptions& o) {
+Solver makeSolver(const std::string& solver, const std::string& hessian, const SolverOptions& o) {
   if (!o.riccati.empty() && !takesRiccatiOptions(solver))
     throw py::value_error(
         "riccati options apply to solver 'riccati' (and rti's first solve), not '" + solver + "'");
@@ -71,13 +69,13 @@ std::unique_ptr<OcpSolver> makeSolver(const std::string& solver, const std::stri
   if (!o.ipopt.empty() && solver != "ipopt")
     throw py::value_error("ipopt options apply to solver 'ipopt', not '" + solver + "'");
   try {
-    RiccatiOptions r;
+    RiccatiOptions r;  // one thread unless told: the module's callers run flights side by side
     for (const std::string& kv : keyValues(o.riccati)) setRiccatiOption(r, kv);
     SqpOptions q;
     for (const std::string& kv : keyValues(o.sqp)) setSqpOption(q, kv);
     IpoptSettings i = defaultIpoptSettings();
     for (const std::string& kv : keyValues(o.ipopt)) i.options.push_back(parseIpoptOption(kv));
-    return makeOcpSolver(solver, hessian, r, q, i);
+    return {makeOcpSolver(solver, hessian, r, q, i), takesRiccatiOptions(solver) ? r.threads : 0};
   } catch (const std::invalid_argument& e) {
     throw py::value_error(e.what());
   }
@@ -130,19 +128,20 @@ SolveOutcome solve(const Course& c, const std::string& solver, const std::string
   const SolverOptions so{riccati, sqp, ipopt};
   if (max_iter <= 0) throw py::value_error("max_iter must be > 0");
   const PlanResult plan = planOrRaise(c, resolution);
-  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian, so);
+  const Solver made = makeSolver(solver, hessian, so);
+  OcpSolver& s = *made.solver;
   OpenLoopSolution ol;
   SolutionCheck chk;
   {
     py::gil_scoped_release release;
     const Trajectory guess = courseGuess(c, plan.path, OcpOptions{}.terminal_margin_steps);
-    ol = solveOpenLoop(c, OcpOptions{}, guess, *s, max_iter);
+    ol = solveOpenLoop(c, OcpOptions{}, guess, s, max_iter);
     chk = checkSolution(c, ol.trajectory, c.vehicle.params, 0.0);
   }
   SolveSetup setup;
   setup.solver = solver;
   setup.hessian = hessianFor(solver, hessian);
-  setup.riccati_threads = riccatiThreads(solver, so);
+  setup.riccati_threads = made.riccati_threads;
   setup.plan = &plan;
   const nlohmann::json summary = solveSummary(c, ol, chk, setup);
   SolveOutcome out;
@@ -192,24 +191,18 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   opt.faults.wind_speed = wind;
   opt.faults.outlier_prob = outliers;
   opt.faults.dropout_prob = dropout;
-  std::string estimated;  // as summary.json's control.estimate: "rotors", "wind", "rotors,wind"
-  for (std::size_t pos = 0; pos < estimate.size();) {
-    const std::size_t end = std::min(estimate.find(',', pos), estimate.size());
-    const std::string e = estimate.substr(pos, end - pos);
-    if (e == "rotors")
-      opt.ekf.estimate_rotors = true;
-    else if (e == "wind")
-      opt.ekf.estimate_wind = true;
-    else if (!(e == "none" && estimate == "none"))
-      throw py::value_error("estimate must be 'rotors', 'wind', 'rotors,wind' or '', got '" +
-                            estimate + "'");
-    pos = end + 1;
+  try {
+    setEstimated(opt.ekf, estimate);
+  } catch (const std::invalid_argument& e) {
+    throw py::value_error(std::string("estimate ") + e.what());
   }
+  std::string estimated;  // as summary.json's control.estimate: "rotors", "wind", "rotors,wind"
   if (opt.ekf.estimate_rotors) estimated = "rotors";
   if (opt.ekf.estimate_wind) estimated += estimated.empty() ? "wind" : ",wind";
   opt.seed = seed;
   opt.use_estimator = estimator;
-  const std::unique_ptr<OcpSolver> s = makeSolver(solver, hessian, so);
+  const Solver made = makeSolver(solver, hessian, so);
+  OcpSolver& s = *made.solver;
   const Params truth = flightParams(c, perturb, false, seed);
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult plan = planOrRaise(c, resolution);
@@ -219,7 +212,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   {
     py::gil_scoped_release release;
     const Trajectory guess = courseGuess(c, plan.path, opt.nmpc.ocp.terminal_margin_steps);
-    r = flyClosedLoop(c, truth, guess, opt, *s);
+    r = flyClosedLoop(c, truth, guess, opt, s);
   }
   FlightSetup setup;
   setup.perturb = perturb;
@@ -229,13 +222,13 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   setup.ekf_input_noise = opt.ekf.input_noise;
   setup.planner_s = plan_s;
   setup.plant_substeps = opt.plant_substeps;
-  setup.riccati_threads = riccatiThreads(solver, so);
+  setup.riccati_threads = made.riccati_threads;
   setup.control = {{"solver", solver},
                    {"hessian", solver != "ipopt" ? nlohmann::json(hessianFor(solver, hessian))
                                                  : nlohmann::json()},
                    {"delay", delay},
                    {"presolve", presolve},
-                   {"rti_theta", rtiThetaJson(solver, *s)},
+                   {"rti_theta", rtiThetaJson(solver, s)},
                    {"deterministic", opt.delay != DelayMode::kMeasured},
                    {"terminal_margin_steps", opt.nmpc.ocp.terminal_margin_steps},
                    {"terminal_first_node", opt.nmpc.ocp.terminal_first_node},

@@ -3,10 +3,27 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "quadnav/model/discrete_model.hpp"
 
 namespace quadnav {
+
+void setEstimated(EkfOptions& options, const std::string& list) {
+  if (list.empty() || list == "none") return;
+  for (std::size_t pos = 0; pos <= list.size();) {
+    const std::size_t end = std::min(list.find(',', pos), list.size());
+    const std::string name = list.substr(pos, end - pos);
+    if (name == "rotors")
+      options.estimate_rotors = true;
+    else if (name == "wind")
+      options.estimate_wind = true;
+    else
+      throw std::invalid_argument("'" + name + "' in '" + list + "': expected rotors or wind");
+    pos = end + 1;
+  }
+}
 
 namespace {
 // Two rejected innovations agree when their difference, in the metric of S, is below this

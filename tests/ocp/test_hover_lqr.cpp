@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "quadnav/model/discrete_model.hpp"
@@ -9,6 +10,27 @@ namespace quadnav {
 namespace {
 
 VehicleLimits limits() { return VehicleSpec{}.limits; }
+
+// The hold of point p flown for 15 s (150 control periods of 10 RK4 sub-steps) on a vehicle of
+// parameters `truth`, from x to the state it ends in; every command within the thrust limits.
+struct HoldFlight {
+  double worst = 0.0;  // the largest distance from p [m]
+  double tilt = 0.0;   // the largest |φ| or |θ| [rad]
+  bool finite = true;
+};
+HoldFlight flyHold(const HoverLqr& lqr, const Params& truth, const Eigen::Vector3d& p, State& x) {
+  HoldFlight f;
+  for (int k = 0; k < 150 && f.finite; ++k) {
+    const Input u = lqr.hold(x, p);
+    EXPECT_TRUE((u.array() >= limits().thrust_min).all() &&
+                (u.array() <= limits().thrust_max).all());
+    for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, truth, 0.01);
+    f.worst = std::max(f.worst, (x.head<3>() - p).norm());
+    f.tilt = std::max({f.tilt, std::abs(x[kRoll]), std::abs(x[kPitch])});
+    f.finite = x.allFinite();
+  }
+  return f;
+}
 
 TEST(HoverLqr, TheLinearisedClosedLoopIsStable) {
   const HoverLqr lqr(nominalParams(), 0.1, limits());
@@ -37,18 +59,11 @@ TEST(HoverLqr, BrakesToAndHoldsThePointOnAPerturbedVehicle) {
   x[kVx] = 1.0;
   x[kPz] = -2.0;
   const Eigen::Vector3d p(0.5, 0.0, -2.0);
-  double worst = 0.0;
-  for (int k = 0; k < 150; ++k) {
-    const Input u = lqr.hold(x, p);
-    EXPECT_TRUE((u.array() >= limits().thrust_min).all() &&
-                (u.array() <= limits().thrust_max).all());
-    for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, truth, 0.01);
-    worst = std::max(worst, (x.head<3>() - p).norm());
-    ASSERT_TRUE(x.allFinite());
-  }
+  const HoldFlight f = flyHold(lqr, truth, p, x);
+  ASSERT_TRUE(f.finite);
   EXPECT_LT((x.head<3>() - p).norm(), 0.1);
   EXPECT_LT(x.segment<3>(kVx).norm(), 0.02);
-  EXPECT_LT(worst, 0.6);
+  EXPECT_LT(f.worst, 0.6);
 }
 
 // The same braking with the vehicle turned about z (its heading is free in the plans and drifts
@@ -66,17 +81,12 @@ TEST(HoverLqr, BrakesToAndHoldsThePointInAnyHeading) {
     x[kRateR] = 1.0;  // turning, too
     x[kPz] = -2.0;
     const Eigen::Vector3d p(0.5, 0.0, -2.0);
-    double worst = 0.0;
-    for (int k = 0; k < 150; ++k) {
-      const Input u = lqr.hold(x, p);
-      for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, nominal, 0.01);
-      worst = std::max(worst, (x.head<3>() - p).norm());
-      ASSERT_TRUE(x.allFinite());
-    }
+    const HoldFlight f = flyHold(lqr, nominal, p, x);
+    ASSERT_TRUE(f.finite);
     EXPECT_LT((x.head<3>() - p).norm(), 0.05) << "yaw " << yaw;
     EXPECT_LT(x.segment<3>(kVx).norm(), 0.02) << "yaw " << yaw;
     EXPECT_LT(std::abs(x[kRateR]), 0.02) << "yaw " << yaw;
-    EXPECT_LT(worst, 0.8) << "yaw " << yaw;
+    EXPECT_LT(f.worst, 0.8) << "yaw " << yaw;
   }
   // Tracking a reference turned by ψ: the same gain on the errors in the reference's heading.
   State ref = State::Zero();
@@ -109,16 +119,9 @@ TEST(HoverLqr, BrakesFromSpeedWithoutFlipping) {
       x[kVz] = -0.7 * v;  // climbing
       x[kPz] = -2.0;
       const Eigen::Vector3d p(0.0, 0.0, -2.0);
-      double tilt = 0.0;
-      for (int k = 0; k < 150; ++k) {
-        const Input u = lqr.hold(x, p);
-        EXPECT_TRUE((u.array() >= limits().thrust_min).all() &&
-                    (u.array() <= limits().thrust_max).all());
-        for (int s = 0; s < 10; ++s) x = discreteStep<double, double>(x, u, nominal, 0.01);
-        tilt = std::max({tilt, std::abs(x[kRoll]), std::abs(x[kPitch])});
-        ASSERT_TRUE(x.allFinite());
-      }
-      EXPECT_LT(tilt, 1.2) << "v " << v << " yaw " << yaw;
+      const HoldFlight f = flyHold(lqr, nominal, p, x);
+      ASSERT_TRUE(f.finite);
+      EXPECT_LT(f.tilt, 1.2) << "v " << v << " yaw " << yaw;
       EXPECT_LT((x.head<3>() - p).norm(), 0.05) << "v " << v << " yaw " << yaw;
       EXPECT_LT(x.segment<3>(kVx).norm(), 0.02) << "v " << v << " yaw " << yaw;
     }

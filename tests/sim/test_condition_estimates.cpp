@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "quadnav/sim/closed_loop.hpp"
 #include "quadnav/solvers/riccati_solver.hpp"
 #include "quadnav/solvers/sqp_solver.hpp"
@@ -16,13 +18,19 @@ Params perturbed(const Course& c, double p, std::uint64_t seed) {
   return perturbParams(c.vehicle.params, p, rng);
 }
 
+// A rotor fault ("I:F@T") with the rotors' effectiveness estimated.
+ClosedLoopOptions weakRotor(const std::string& fault) {
+  ClosedLoopOptions o;
+  setRotorFault(o.faults, fault);
+  o.ekf.estimate_rotors = true;
+  return o;
+}
+
 // Rotor 2 loses 20 % at t = 3 s. Estimating each rotor's effectiveness, the EKF learns the
 // loss and the NMPC flies the course with it.
 TEST(ConditionEstimates, AWeakRotorIsLearnedAndTheCourseIsFlown) {
   const Course c = bundledCourse("default");
-  ClosedLoopOptions o;
-  setRotorFault(o.faults, "2:0.8@3.0");
-  o.ekf.estimate_rotors = true;
+  ClosedLoopOptions o = weakRotor("2:0.8@3.0");
   RiccatiSolver solver;
   const FlightResult r = flyClosedLoop(c, perturbed(c, 0.1, 1), astarGuess(c), o, solver);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
@@ -56,9 +64,7 @@ TEST(ConditionEstimates, AWeakRotorIsLearnedAndTheCourseIsFlown) {
 // with RTI, whose flight was lost.
 TEST(ConditionEstimates, AWeakRotorIsBalancedInsteadOfSpinningUp) {
   const Course c = bundledCourse("default");
-  ClosedLoopOptions o;
-  setRotorFault(o.faults, "2:0.6@3.0");
-  o.ekf.estimate_rotors = true;
+  const ClosedLoopOptions o = weakRotor("2:0.6@3.0");
   RiccatiSolver riccati;
   SqpOptions gauss_newton;  // RTI as the program runs it
   gauss_newton.hessian = HessianApproximation::kGaussNewton;

@@ -5,6 +5,7 @@
 // the filter is the 21-state filter.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <string>
 
 #include "quadnav/model/parameters.hpp"
 
@@ -76,6 +77,11 @@ struct EkfOptions {
   /// is the filter's error; a run of outliers points in random directions and stays rejected).
   int gate_patience = 3;
 };
+
+/// Turns on the estimates a comma-separated list names (`--estimate`): "rotors" (each rotor's
+/// effectiveness), "wind" (the air's velocity); "" or "none" names none. Throws
+/// std::invalid_argument naming another word.
+void setEstimated(EkfOptions& options, const std::string& list);
 
 /// EKF with discrete prediction through the RK4 step (its 21×21 Jacobian by forward-mode AD),
 /// Joseph-form update and a symmetrised covariance. No allocation after construction.
