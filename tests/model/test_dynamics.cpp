@@ -23,6 +23,17 @@ void randomPoint(std::mt19937& rng, State& x, Input& u) {
   for (int i = 0; i < kNu; ++i) u[i] = 0.47 + 0.3 * U(rng);
 }
 
+// ∂F/∂(x, u) of the RK4 step (T_s = 0.1 s) by central finite differences.
+Eigen::MatrixXd stepJacobianByDifferences(const State& x, const Input& u, const Params& th) {
+  Eigen::VectorXd xu(kNx + kNu);
+  xu << x, u;
+  return numdiff::jacobian(
+      [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+        return discreteStep<double, double>(z.head<kNx>(), z.tail<kNu>(), th, 0.1);
+      },
+      xu);
+}
+
 TEST(Dynamics, HoverIsAnEquilibrium) {
   Params th = nominalParams();
   th[kDrag] = 0.01;
@@ -79,13 +90,7 @@ TEST(Dynamics, JacobianOfRk4MatchesFiniteDifferences) {
     StateJacobian J;
     const State y = discreteStepJacobian(x, u, th, 0.1, J);
     EXPECT_LT((y - discreteStep(x, u, th, 0.1)).cwiseAbs().maxCoeff(), 1e-13);
-    Eigen::VectorXd xu(kNx + kNu);
-    xu << x, u;
-    const Eigen::MatrixXd Jfd = numdiff::jacobian(
-        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
-          return discreteStep<double, double>(z.head<kNx>(), z.tail<kNu>(), th, 0.1);
-        },
-        xu);
+    const Eigen::MatrixXd Jfd = stepJacobianByDifferences(x, u, th);
     EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + J.cwiseAbs().maxCoeff()));
   }
 }
@@ -195,13 +200,7 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
         << H - Href;
     EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + H.cwiseAbs().maxCoeff()));
     // And J against finite differences of the step itself (the hand-written model Jacobian).
-    Eigen::VectorXd xu(kNx + kNu);
-    xu << x, u;
-    const Eigen::MatrixXd Jfd = numdiff::jacobian(
-        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
-          return discreteStep<double, double>(z.head<kNx>(), z.tail<kNu>(), th, 0.1);
-        },
-        xu);
+    const Eigen::MatrixXd Jfd = stepJacobianByDifferences(x, u, th);
     EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + Jfd.cwiseAbs().maxCoeff()));
   }
 }
