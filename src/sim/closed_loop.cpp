@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -109,8 +110,9 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   std::optional<HoverLqr> lqr;          // the fallback's gain, from θ̂ when a fallback begins
   Eigen::Vector3d hold_point = course.start.position;
   bool holding = false;
-  Trajectory last_plan;  // the plan the applied inputs come from
-  int plan_age = 0;      // control steps since last_plan was computed
+  Trajectory last_plan;     // the plan the applied inputs come from
+  int plan_age = 0;         // control steps since last_plan was computed
+  bool track_left = false;  // the fallback stopped tracking last_plan (too far off it)
   bool have_plan = false;
   int consecutive = 0;
   std::vector<Input> applied;
@@ -204,6 +206,7 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     if (finite && (s.result.converged() || usable_cap)) {
       last_plan = s.plan;
       plan_age = 0;
+      track_left = false;
       have_plan = true;
       consecutive = 0;
       if (usable_cap) ++out.capped_applied;
@@ -217,8 +220,25 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       // A stabilising feedback on the estimate, never an open-loop replay: LQR about hover
       // with θ̂ tracks the last plan for a while, then brakes to and holds a point.
       if (consecutive == 1 || !lqr) lqr = makeLqr(th_hat, dt, lim);
-      const bool track = have_plan && plan_age < opt.fallback_track_steps &&
-                         plan_age < static_cast<int>(last_plan.u.size());
+      bool track = have_plan && !track_left && plan_age < opt.fallback_track_steps &&
+                   plan_age < static_cast<int>(last_plan.u.size());
+      if (track) {
+        const State e = x_start - last_plan.x[plan_age];
+        const double off_p = e.head<3>().cwiseAbs().maxCoeff();
+        const double off_tilt = std::max(std::abs(e[kRoll]), std::abs(e[kPitch]));
+        if (off_p > opt.fallback_track_position_error || off_tilt > opt.fallback_track_tilt_error) {
+          track = false;
+          track_left = true;
+          hold_point = x_start.head<3>();
+          holding = true;
+          char line[160];
+          std::snprintf(line, sizeof line,
+                        "step %d: %.2f m and %.2f rad of tilt off the tracked plan: the fallback "
+                        "brakes and holds instead",
+                        j, off_p, off_tilt);
+          log::warning(line);
+        }
+      }
       if (!lqr || !estimate_ok) {
         entry.u = hoverInput(th_hat);
         entry.input_source = "hover";

@@ -633,6 +633,40 @@ TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
   EXPECT_LT((end - c.start.position).norm(), 0.1) << "it held the start position";
 }
 
+// A course timed for full thrust (the default course due in 2.5 s instead of 8), flown by a
+// vehicle that turns out weaker than the plan made before the first measurement: the warm
+// solves that follow find no plan, and the fallback tracked the first one, which the vehicle
+// could not follow — it tumbled and left the box through its floor, 55 m away. The fallback
+// now stops tracking once the vehicle is too far off the plan, and brakes and holds.
+TEST(ClosedLoop, TheFallbackStopsTrackingAPlanTheVehicleCannotFollow) {
+  Course c = bundledCourse("default");
+  c.timing.target_time = 2.5;
+  const Params truth = flightParams(c, 0.2, false, 5);
+  ClosedLoopOptions opt;
+  opt.seed = 5;
+  opt.presolve_iterations = 150;
+  auto fly = [&](double position_error, double tilt_error) {
+    opt.fallback_track_position_error = position_error;
+    opt.fallback_track_tilt_error = tilt_error;
+    RiccatiSolver solver;
+    return flyClosedLoop(c, truth, astarGuess(c), opt, solver);
+  };
+  const FlightResult tracked = fly(1e9, 1e9);  // tracked for fallback_track_steps, as before
+  EXPECT_FALSE(tracked.verdict.safe());
+  const FlightResult r = fly(0.5, 0.5);
+  EXPECT_FALSE(r.verdict.success);  // too little thrust for the timing: missed, but safely
+  EXPECT_TRUE(r.verdict.safe()) << r.verdict.failures[0];
+  int tracked_steps = 0, held = 0;
+  for (const StepLog& l : r.steps) {
+    tracked_steps += l.input_source == "track";
+    held += l.input_source == "hold";
+  }
+  EXPECT_GT(tracked_steps, 0);
+  EXPECT_GT(held, 0);
+  const Eigen::Vector3d end = r.plant.x.back().head<3>();
+  EXPECT_LT(r.plant.x.back().segment<3>(6).norm(), 0.1) << "it stopped, at " << end.transpose();
+}
+
 TEST(ClosedLoop, ACappedIterateWithLargeViolationFallsBack) {
   const Course c = bundledCourse("default");
   FailingSolver solver({20}, SolveStatus::kIterationCap);

@@ -51,6 +51,12 @@ struct ClosedLoopOptions {
   /// (with θ̂) tracks its states; after that, or without a plan, the same law brakes to and
   /// holds the last tracked point (or the position where the fallback began).
   int fallback_track_steps = 10;
+  /// The tracking stops (and the law brakes to and holds the position where the vehicle is)
+  /// once the state departs from the tracked plan by more than this in position (m, any axis)
+  /// or in roll or pitch (rad): a hover LQR does not bring back a vehicle that cannot follow
+  /// the plan (an aggressive one made before θ̂ learnt a weaker vehicle, say).
+  double fallback_track_position_error = 0.5;
+  double fallback_track_tilt_error = 0.5;
   /// After this many failed steps in a row the solver is re-seeded: its warm start is dropped
   /// and the next solve starts cold from reseed_guess (0: never).
   int reseed_after = 3;
