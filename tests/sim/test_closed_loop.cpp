@@ -633,27 +633,44 @@ TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
   EXPECT_LT((end - c.start.position).norm(), 0.1) << "it held the start position";
 }
 
-// A course timed for full thrust (the default course due in 2.5 s instead of 8), flown by a
-// vehicle that turns out weaker than the plan made before the first measurement: the warm
-// solves that follow find no plan, and the fallback tracked the first one, which the vehicle
-// could not follow — it tumbled and left the box through its floor, 55 m away. The fallback
-// now stops tracking once the vehicle is too far off the plan, and brakes and holds.
-TEST(ClosedLoop, TheFallbackStopsTrackingAPlanTheVehicleCannotFollow) {
+// The default course due in 2.5 s instead of 8 (timed for full thrust), flown by the Riccati
+// solver against flightParams(c, 0.2, seed) with the noise of the same seed.
+FlightResult flyTightDefault(std::uint64_t seed, ClosedLoopOptions opt) {
   Course c = bundledCourse("default");
   c.timing.target_time = 2.5;
-  const Params truth = flightParams(c, 0.2, false, 5);
+  opt.seed = seed;
+  RiccatiSolver solver;
+  return flyClosedLoop(c, flightParams(c, 0.2, false, seed), astarGuess(c), opt, solver);
+}
+
+// Its first solve needs 58 iterations, and its capped iterate (violation 0.057) is applied and
+// continued. With the bound at 1e-2 the vehicle held its start while the time ran out.
+TEST(ClosedLoop, ATightCoursesCappedFirstPlanIsFlown) {
+  const FlightResult r = flyTightDefault(1, ClosedLoopOptions{});
+  EXPECT_TRUE(r.verdict.success) << r.verdict.failures[0];
+  EXPECT_EQ(r.steps[0].status, SolveStatus::kIterationCap);
+  EXPECT_FALSE(r.steps[0].fallback);
+  EXPECT_GE(r.capped_applied, 1);
+  ClosedLoopOptions strict;
+  strict.capped_violation_max = 1e-2;
+  const FlightResult held = flyTightDefault(1, strict);
+  EXPECT_FALSE(held.verdict.success);
+  EXPECT_TRUE(held.verdict.safe());
+  EXPECT_EQ(held.fallbacks, static_cast<int>(held.steps.size()));
+}
+
+// Seed 5's vehicle turns out weaker than the plan made before the first measurement (with the
+// presolve, a converged one): the warm solves that follow find no plan, and the fallback tracked
+// the first one, which the vehicle could not follow — it tumbled and left the box through its
+// floor, 55 m away. The fallback now stops tracking once the vehicle is too far off the plan,
+// and brakes and holds.
+TEST(ClosedLoop, TheFallbackStopsTrackingAPlanTheVehicleCannotFollow) {
   ClosedLoopOptions opt;
-  opt.seed = 5;
   opt.presolve_iterations = 150;
-  auto fly = [&](double position_error, double tilt_error) {
-    opt.fallback_track_position_error = position_error;
-    opt.fallback_track_tilt_error = tilt_error;
-    RiccatiSolver solver;
-    return flyClosedLoop(c, truth, astarGuess(c), opt, solver);
-  };
-  const FlightResult tracked = fly(1e9, 1e9);  // tracked for fallback_track_steps, as before
-  EXPECT_FALSE(tracked.verdict.safe());
-  const FlightResult r = fly(0.5, 0.5);
+  ClosedLoopOptions as_before = opt;  // tracked for fallback_track_steps whatever the error
+  as_before.fallback_track_position_error = as_before.fallback_track_tilt_error = 1e9;
+  EXPECT_FALSE(flyTightDefault(5, as_before).verdict.safe());
+  const FlightResult r = flyTightDefault(5, opt);
   EXPECT_FALSE(r.verdict.success);  // too little thrust for the timing: missed, but safely
   EXPECT_TRUE(r.verdict.safe()) << r.verdict.failures[0];
   int tracked_steps = 0, held = 0;

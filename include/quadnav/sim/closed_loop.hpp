@@ -45,8 +45,9 @@ struct ClosedLoopOptions {
   std::uint64_t seed = 1;  ///< sensor and input-disturbance noise
   /// A plan is applied only when it is finite, converged (or capped) and its constraint
   /// violation is at most this: the same check for converged plans and capped iterates.
-  /// Otherwise the step falls back to the feedback law below.
-  double capped_violation_max = 1e-2;
+  /// Otherwise the step falls back to the feedback law below. (1e-2 before 2026-12-23: a course
+  /// timed near full thrust then held its start whenever the first solve stopped at its cap.)
+  double capped_violation_max = 0.1;
   /// Fallback: for this many steps after the last applied plan was made, LQR about hover
   /// (with θ̂) tracks its states; after that, or without a plan, the same law brakes to and
   /// holds the last tracked point (or the position where the fallback began).
@@ -55,8 +56,8 @@ struct ClosedLoopOptions {
   /// once the state departs from the tracked plan by more than this in position (m, any axis)
   /// or in roll or pitch (rad): a hover LQR does not bring back a vehicle that cannot follow
   /// the plan (an aggressive one made before θ̂ learnt a weaker vehicle, say).
-  double fallback_track_position_error = 0.5;
-  double fallback_track_tilt_error = 0.5;
+  double fallback_track_position_error = 0.5;  ///< m
+  double fallback_track_tilt_error = 0.5;      ///< rad
   /// After this many failed steps in a row the solver is re-seeded: its warm start is dropped
   /// and the next solve starts cold from reseed_guess (0: never).
   int reseed_after = 3;
