@@ -266,9 +266,9 @@ void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o) {
 }
 
 std::string estimateText(const ControlArgs& a) {
-  std::string s;
-  for (const std::string& e : a.estimate) s += (s.empty() ? "" : ",") + e;
-  return s.empty() ? "none" : s;
+  EkfOptions e;
+  for (const std::string& word : a.estimate) setEstimated(e, word);
+  return estimatedText(e);
 }
 
 namespace {

@@ -76,7 +76,7 @@ NmpcOptions nmpcOptions(const ControlArgs& a);
 void applyControlOptions(const ControlArgs& a, ClosedLoopOptions& o);
 /// The fault options as summary.json and verify's lines record them.
 nlohmann::json faultsJson(const ControlArgs& a);
-/// --estimate as given (the conditions the EKF estimates), e.g. "rotors,wind"; "none" if empty.
+/// The conditions --estimate turns on, as estimatedText() names them ("rotors,wind", "none", …).
 std::string estimateText(const ControlArgs& a);
 /// The flags of `fly` that set up this controller (those that differ from the defaults, each
 /// after a space; numbers exact): what a replay of a verify run needs. No --log-level.

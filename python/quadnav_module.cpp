@@ -196,9 +196,6 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
   } catch (const std::invalid_argument& e) {
     throw py::value_error(std::string("estimate ") + e.what());
   }
-  std::string estimated;  // as summary.json's control.estimate: "rotors", "wind", "rotors,wind"
-  if (opt.ekf.estimate_rotors) estimated = "rotors";
-  if (opt.ekf.estimate_wind) estimated += estimated.empty() ? "wind" : ",wind";
   opt.seed = seed;
   opt.use_estimator = estimator;
   const Solver made = makeSolver(solver, hessian, so);
@@ -236,7 +233,7 @@ FlightOutcome fly(const Course& c, double perturb, std::uint64_t seed, const std
                    {"guess", "astar"},
                    {"horizon", "shrinking"},
                    {"estimator", estimator},
-                   {"estimate", estimated.empty() ? "none" : estimated},
+                   {"estimate", estimatedText(opt.ekf)},
                    {"faults",
                     {{"rotor_fault",
                       rotor_fault.empty() ? nlohmann::json(nullptr) : nlohmann::json(rotor_fault)},

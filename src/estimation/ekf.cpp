@@ -25,6 +25,12 @@ void setEstimated(EkfOptions& options, const std::string& list) {
   }
 }
 
+std::string estimatedText(const EkfOptions& options) {
+  if (options.estimate_rotors && options.estimate_wind) return "rotors,wind";
+  if (options.estimate_rotors) return "rotors";
+  return options.estimate_wind ? "wind" : "none";
+}
+
 namespace {
 // Two rejected innovations agree when their difference, in the metric of S, is below this
 // fraction of the newer one's NIS (its length below half of the newer one's).

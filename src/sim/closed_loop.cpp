@@ -110,9 +110,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
   std::optional<HoverLqr> lqr;          // the fallback's gain, from θ̂ when a fallback begins
   Eigen::Vector3d hold_point = course.start.position;
   bool holding = false;
-  Trajectory last_plan;     // the plan the applied inputs come from
-  int plan_age = 0;         // control steps since last_plan was computed
-  bool track_left = false;  // the fallback stopped tracking last_plan (too far off it)
+  Trajectory last_plan;  // the plan the applied inputs come from
+  int plan_age = 0;      // control steps since last_plan was computed
   bool have_plan = false;
   int consecutive = 0;
   std::vector<Input> applied;
@@ -206,7 +205,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     if (finite && (s.result.converged() || usable_cap)) {
       last_plan = s.plan;
       plan_age = 0;
-      track_left = false;
       have_plan = true;
       consecutive = 0;
       if (usable_cap) ++out.capped_applied;
@@ -220,7 +218,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
       // A stabilising feedback on the estimate, never an open-loop replay: LQR about hover
       // with θ̂ tracks the last plan for a while, then brakes to and holds a point.
       if (consecutive == 1 || !lqr) lqr = makeLqr(th_hat, dt, lim);
-      bool track = have_plan && !track_left && plan_age < opt.fallback_track_steps &&
+      // (Holding: it has stopped tracking last_plan, for its age or its distance.)
+      bool track = have_plan && !holding && plan_age < opt.fallback_track_steps &&
                    plan_age < static_cast<int>(last_plan.u.size());
       if (track) {
         const State e = x_start - last_plan.x[plan_age];
@@ -228,7 +227,6 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
         const double off_tilt = std::max(std::abs(e[kRoll]), std::abs(e[kPitch]));
         if (off_p > opt.fallback_track_position_error || off_tilt > opt.fallback_track_tilt_error) {
           track = false;
-          track_left = true;
           hold_point = x_start.head<3>();
           holding = true;
           char line[160];

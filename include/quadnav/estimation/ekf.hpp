@@ -82,6 +82,9 @@ struct EkfOptions {
 /// effectiveness), "wind" (the air's velocity); "" or "none" names none. Throws
 /// std::invalid_argument naming another word.
 void setEstimated(EkfOptions& options, const std::string& list);
+/// The estimates turned on, as setEstimated() takes them: "rotors", "wind", "rotors,wind" or
+/// "none" (summary.json's control.estimate).
+std::string estimatedText(const EkfOptions& options);
 
 /// EKF with discrete prediction through the RK4 step (its 21×21 Jacobian by forward-mode AD),
 /// Joseph-form update and a symmetrised covariance. No allocation after construction.
