@@ -125,6 +125,10 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   if (key == "compl_inf_tol") return number(o.compl_inf_tol);
   if (key == "qp_tol") return number(o.qp_tol);
   if (key == "qp_warm_floor") return number(o.qp_warm_floor);
+  if (key == "qp_elastic") {
+    o.qp_elastic_weight = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "rti_screen") {
     o.rti_screen = ot::number(flag, kv, false);
     return;
@@ -141,10 +145,11 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.qp_max_iterations = ot::wholeNumber(flag, kv, 1);
     return;
   }
-  throw std::invalid_argument(flag + " " + text + ": unknown option '" + key +
-                              "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-                              "qp_max_iter, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, "
-                              "rti_warmup, rti_screen, rti_damping)");
+  throw std::invalid_argument(
+      flag + " " + text + ": unknown option '" + key +
+      "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
+      "qp_max_iter, qp_elastic, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, "
+      "rti_warmup, rti_screen, rti_damping)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.
@@ -220,10 +225,12 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     // active rows dominate): SQP's quadratic convergence near the solution. Otherwise the QP is
     // solved again with every stage's block projected onto the positive semidefinite cone.
     bool projected = false;
-    auto solveQp = [&](bool project) {
+    auto solveQp = [&](bool project, bool elastic = false) {
       it.buildQp(ws.qp, project);
       projected = project;
-      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qpOptions(o, false, error));
+      QpOptions qo = qpOptions(o, false, error);
+      if (elastic) qo.elastic_weight = o.qp_elastic_weight;
+      const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qo);
       stats_.qp_iterations += q.iterations;
       qp_last = q.iterations;
       return q;
@@ -232,6 +239,16 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     if (exact && (q.last_regularised || q.status != QpStatus::kSolved)) {
       ++stats_.convexified;
       q = solveQp(true);
+    }
+    if (q.status != QpStatus::kSolved && o.qp_elastic_weight > 0.0) {
+      // No solution: the linearised rows may not all hold together (a tight course's, around
+      // the A* guess's hover). SNOPT's elastic mode: the QP again with the rows' violation
+      // weighted in its cost; its step reduces that violation, the filter judges it.
+      ++stats_.elastic;
+      q = solveQp(projected, true);
+      if (log::enabled(log::Level::kDebug))
+        log::debug("sqp: elastic QP " + toString(q.status) + ", row violation " +
+                   std::to_string(q.elastic_violation));
     }
     if (q.status == QpStatus::kFailure) {
       ++stats_.qp_failures;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 namespace quadnav {
@@ -139,9 +140,10 @@ void StageQpSolver::reserve(int N, int rows) {
     rd_.assign(N + 1, StageVector::Zero());  // (touched now: no page faults in a solve)
     hg_.assign(N + 1, StageVector::Zero());
     for (Ineq& q : in_) {
-      for (Eigen::ArrayXd* v : {&q.lon, &q.uon, &q.el,  &q.eu,  &q.tl,  &q.zl,  &q.tu,  &q.zu,
-                                &q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl,
-                                &q.atu, &q.azu, &q.il,  &q.iu,  &q.jl,  &q.ju,  &q.av,  &q.w})
+      for (Eigen::ArrayXd* v :
+           {&q.lon, &q.uon, &q.el,   &q.eu,  &q.tl,  &q.zl,  &q.tu,  &q.zu,  &q.rpl, &q.rpu, &q.dtl,
+            &q.dzl, &q.dtu, &q.dzu,  &q.atl, &q.azl, &q.atu, &q.azu, &q.il,  &q.iu,  &q.jl,  &q.ju,
+            &q.av,  &q.w,   &q.soft, &q.sl,  &q.su,  &q.dsl, &q.dsu, &q.asl, &q.asu, &q.wl,  &q.wu})
         v->setZero(n);
       q.row.assign(rows_, 0);  // its capacity, touched
       q.row.clear();
@@ -215,6 +217,20 @@ void StageQpSolver::start(std::vector<QpStage>& st, int N, const State& dx0, con
     for (Eigen::ArrayXd* v :
          {&q.rpl, &q.rpu, &q.dtl, &q.dzl, &q.dtu, &q.dzu, &q.atl, &q.azl, &q.atu, &q.azu})
       v->head(n).setZero();
+    q.n_soft = 0;
+    if (rho_ > 0.0) {
+      // Elastic: the rows' sides (not the bounds') get s = 1, their multipliers start inside
+      // (0, ρ).
+      q.soft.head(n).setZero();
+      q.soft.segment(q.nb, n - q.nb).setOnes();
+      q.sl.head(n) = q.soft.head(n) * lon;
+      q.su.head(n) = q.soft.head(n) * uon;
+      q.n_soft = static_cast<int>(q.sl.head(n).sum() + q.su.head(n).sum());
+      const double z0 = std::min(1.0, 0.5 * rho_);
+      q.zl.head(n) = lon * z0;
+      q.zu.head(n) = uon * z0;
+      for (Eigen::ArrayXd* v : {&q.dsl, &q.dsu, &q.asl, &q.asu}) v->head(n).setZero();
+    }
   }
 }
 
@@ -244,6 +260,15 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
       sideValues(s, q, s.dw);
       q.rpl.head(n) = q.lon.head(n) * (q.av.head(n) - q.el.head(n) - q.tl.head(n));
       q.rpu.head(n) = q.uon.head(n) * (q.eu.head(n) - q.av.head(n) - q.tu.head(n));
+      if (rho_ > 0.0) {
+        q.rpl.head(n) += q.sl.head(n);
+        q.rpu.head(n) += q.su.head(n);
+        // The elastic variables' pairs s·(ρ − z) (s = 0 where there is none).
+        const auto el = q.sl.head(n) * (rho_ - q.zl.head(n)),
+                   eu = q.su.head(n) * (rho_ - q.zu.head(n));
+        gap += el.sum() + eu.sum();
+        worst_pair = std::max({worst_pair, el.maxCoeff(), eu.maxCoeff()});
+      }
       q.w.head(n) = q.zu.head(n) - q.zl.head(n);
       addSides(s, q, q.w, rd);
       worst = std::max({worst, q.rpl.head(n).abs().maxCoeff(), q.rpu.head(n).abs().maxCoeff()});
@@ -251,6 +276,7 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
       gap += pl.sum() + pu.sum();
       worst_pair = std::max({worst_pair, pl.maxCoeff(), pu.maxCoeff()});
     }
+    n_sides += q.n_soft;
     n_sides += q.n_sides;
     for (int i = 0; i < kNw; ++i)
       if (s.free[i]) worst = std::max(worst, std::abs(rd[i]));
@@ -258,6 +284,67 @@ double StageQpSolver::residuals(const std::vector<QpStage>& st, int N, const Sta
   mu = n_sides > 0 ? gap / n_sides : 0.0;
   compl_ = worst_pair;
   return worst;
+}
+
+// Elastic mode, with y = ρ − z the elastic variable's multiplier: a side's Newton step is
+//   Δz = W (Q − a_jᵀΔw),  W = 1/(t/z + s/y),
+//   Q = (σμ − Δt_a Δz_a)/z − t − [(σμ + Δs_a Δz_a)/y − s] − r_p,
+// Δt = (σμ − Δt_a Δz_a)/z − t − (t/z) Δz and Δs = (σμ + Δs_a Δz_a)/y − s + (s/y) Δz (an upper
+// side's a is −a_j; no corrector terms in the affine step or without the corrector). Q goes to
+// dsl/dsu here (scratch until recoverElastic() overwrites it with Δs).
+void StageQpSolver::elasticTerms(Ineq& q, int n, double sigma_mu, bool corrector) {
+  auto side = [&](const Eigen::ArrayXd& on, const Eigen::ArrayXd& t, const Eigen::ArrayXd& z,
+                  const Eigen::ArrayXd& j, const Eigen::ArrayXd& sv, const Eigen::ArrayXd& rp,
+                  const Eigen::ArrayXd& at, const Eigen::ArrayXd& as, const Eigen::ArrayXd& az,
+                  Eigen::ArrayXd& out) {
+    const auto y = rho_ - z.head(n);
+    if (corrector)
+      out.head(n) =
+          on.head(n) *
+          ((sigma_mu - at.head(n) * az.head(n)) * j.head(n) - t.head(n) -
+           ((sigma_mu + as.head(n) * az.head(n)) / y - sv.head(n)) * q.soft.head(n) - rp.head(n));
+    else
+      out.head(n) = on.head(n) * (sigma_mu * j.head(n) - t.head(n) -
+                                  (sigma_mu / y - sv.head(n)) * q.soft.head(n) - rp.head(n));
+  };
+  side(q.lon, q.tl, q.zl, q.jl, q.sl, q.rpl, q.atl, q.asl, q.azl, q.dsl);
+  side(q.uon, q.tu, q.zu, q.ju, q.su, q.rpu, q.atu, q.asu, q.azu, q.dsu);
+}
+
+void StageQpSolver::recoverElastic(Ineq& q, int n, bool affine, double sigma_mu, bool corrector) {
+  const double sm = affine ? 0.0 : sigma_mu;
+  elasticTerms(q, n, sm, !affine && corrector);
+  auto side = [&](const Eigen::ArrayXd& on, double sign, const Eigen::ArrayXd& t,
+                  const Eigen::ArrayXd& z, const Eigen::ArrayXd& j, const Eigen::ArrayXd& sv,
+                  const Eigen::ArrayXd& w, Eigen::ArrayXd& ds, Eigen::ArrayXd& dt,
+                  Eigen::ArrayXd& dz, const Eigen::ArrayXd& at, const Eigen::ArrayXd& as,
+                  const Eigen::ArrayXd& az) {
+    // The affine step's products enter the corrected step only (in the affine pass at and az
+    // are its outputs, not read).
+    const double c = !affine && corrector ? 1.0 : 0.0;
+    const auto y = rho_ - z.head(n);
+    const auto ct = c * at.head(n) * az.head(n), cs = c * as.head(n) * az.head(n);
+    dz.head(n) = on.head(n) * w.head(n) * (ds.head(n) - sign * q.av.head(n));
+    if (affine) {
+      dt.head(n) = on.head(n) * (sm * j.head(n) - t.head(n) - t.head(n) * j.head(n) * dz.head(n));
+      ds.head(n) =
+          on.head(n) * q.soft.head(n) * (sm / y - sv.head(n) + sv.head(n) / y * dz.head(n));
+    } else {
+      dt.head(n) =
+          on.head(n) * ((sm - ct) * j.head(n) - t.head(n) - t.head(n) * j.head(n) * dz.head(n));
+      ds.head(n) =
+          on.head(n) * q.soft.head(n) * ((sm + cs) / y - sv.head(n) + sv.head(n) / y * dz.head(n));
+    }
+  };
+  if (affine) {
+    side(q.lon, 1.0, q.tl, q.zl, q.jl, q.sl, q.wl, q.dsl, q.atl, q.azl, q.atl, q.asl, q.azl);
+    side(q.uon, -1.0, q.tu, q.zu, q.ju, q.su, q.wu, q.dsu, q.atu, q.azu, q.atu, q.asu, q.azu);
+    q.asl.head(n) = q.dsl.head(n);
+    q.asu.head(n) = q.dsu.head(n);
+  } else {
+    side(q.lon, 1.0, q.tl, q.zl, q.jl, q.sl, q.wl, q.dsl, q.dtl, q.dzl, q.atl, q.asl, q.azl);
+    side(q.uon, -1.0, q.tu, q.zu, q.ju, q.su, q.wu, q.dsu, q.dtu, q.dzu, q.atu, q.asu, q.azu);
+  }
 }
 
 // The Newton system condensed onto Δw: H̃ = H + Σ (z/t) a aᵀ, once per iteration, on the entries
@@ -274,7 +361,17 @@ void StageQpSolver::condenseHessian(const std::vector<QpStage>& st, int N) {
     q.iu.head(n) = q.tu.head(n).inverse();
     q.jl.head(n) = q.lon.head(n) / (q.zl.head(n) + (1.0 - q.lon.head(n)));
     q.ju.head(n) = q.uon.head(n) / (q.zu.head(n) + (1.0 - q.uon.head(n)));
-    q.w.head(n) = q.zl.head(n) * q.il.head(n) + q.zu.head(n) * q.iu.head(n);
+    if (rho_ > 0.0) {
+      // A side's compliance t/z + s/(ρ − z): its weight in H̃ is the inverse (0 where missing).
+      const auto lon = q.lon.head(n), uon = q.uon.head(n);
+      const auto dl = q.tl.head(n) * q.jl.head(n) + q.sl.head(n) / (rho_ - q.zl.head(n));
+      const auto du = q.tu.head(n) * q.ju.head(n) + q.su.head(n) / (rho_ - q.zu.head(n));
+      q.wl.head(n) = lon / (dl + (1.0 - lon));
+      q.wu.head(n) = uon / (du + (1.0 - uon));
+      q.w.head(n) = q.wl.head(n) + q.wu.head(n);
+    } else {
+      q.w.head(n) = q.zl.head(n) * q.il.head(n) + q.zu.head(n) * q.iu.head(n);
+    }
     restoreOuter(s, q, r.H);
     addOuter(s, q, q.w, r.H);
     clearFixed(s, k, r.H);
@@ -292,7 +389,11 @@ void StageQpSolver::condenseGradient(const std::vector<QpStage>& st, int N, doub
     r.g = hg_[k];
     const int n = q.size();
     const auto il = q.il.head(n), iu = q.iu.head(n);
-    if (corrector)
+    if (rho_ > 0.0) {
+      elasticTerms(q, n, sigma_mu, corrector);
+      q.w.head(n) = q.lon.head(n) * -(q.zl.head(n) + q.wl.head(n) * q.dsl.head(n)) +
+                    q.uon.head(n) * (q.zu.head(n) + q.wu.head(n) * q.dsu.head(n));
+    } else if (corrector)
       q.w.head(n) = q.lon.head(n) * il *
                         (q.zl.head(n) * q.rpl.head(n) - sigma_mu + q.atl.head(n) * q.azl.head(n)) -
                     q.uon.head(n) * iu *
@@ -315,6 +416,10 @@ void StageQpSolver::recover(const std::vector<QpStage>& st, int N, bool affine, 
     const int n = q.size();
     if (n == 0) continue;
     sideValues(st[k], q, kkt_[k].dw);
+    if (rho_ > 0.0) {
+      recoverElastic(q, n, affine, sigma_mu, corrector);
+      continue;
+    }
     const auto lon = q.lon.head(n), uon = q.uon.head(n), av = q.av.head(n);
     const auto il = q.il.head(n), zl = q.zl.head(n), iu = q.iu.head(n), zu = q.zu.head(n);
     auto dtl = (affine ? q.atl : q.dtl).head(n), dtu = (affine ? q.atu : q.dtu).head(n);
@@ -348,6 +453,15 @@ std::pair<double, double> StageQpSolver::maxSteps(int N, bool affine) const {
         {rt, (-dtl.head(n) * q.il.head(n)).maxCoeff(), (-dtu.head(n) * q.iu.head(n)).maxCoeff()});
     rz = std::max(
         {rz, (-dzl.head(n) * q.jl.head(n)).maxCoeff(), (-dzu.head(n) * q.ju.head(n)).maxCoeff()});
+    if (rho_ > 0.0) {
+      // s + αΔs ≥ 0, and y = ρ − z: z + αΔz ≤ ρ (both 0 where there is no elastic variable).
+      const Eigen::ArrayXd &dsl = affine ? q.asl : q.dsl, &dsu = affine ? q.asu : q.dsu;
+      const auto sl = q.sl.head(n), su = q.su.head(n);
+      rt = std::max({rt, (-dsl.head(n) / (sl + (sl == 0.0).cast<double>())).maxCoeff(),
+                     (-dsu.head(n) / (su + (su == 0.0).cast<double>())).maxCoeff()});
+      rz = std::max({rz, (q.soft.head(n) * dzl.head(n) / (rho_ - q.zl.head(n))).maxCoeff(),
+                     (q.soft.head(n) * dzu.head(n) / (rho_ - q.zu.head(n))).maxCoeff()});
+    }
   }
   auto step = [](double r) { return r > 0.0 ? 1.0 / r : std::numeric_limits<double>::infinity(); };
   return {step(rt), step(rz)};
@@ -418,7 +532,13 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
       gap += ((q.tl.head(m) + a_aff * q.atl.head(m)) * (q.zl.head(m) + a_aff * q.azl.head(m)) +
               (q.tu.head(m) + a_aff * q.atu.head(m)) * (q.zu.head(m) + a_aff * q.azu.head(m)))
                  .sum();
-      n += q.n_sides;
+      if (rho_ > 0.0)
+        gap +=
+            ((q.sl.head(m) + a_aff * q.asl.head(m)) *
+                 (rho_ - q.zl.head(m) - a_aff * q.azl.head(m)) +
+             (q.su.head(m) + a_aff * q.asu.head(m)) * (rho_ - q.zu.head(m) - a_aff * q.azu.head(m)))
+                .sum();
+      n += q.n_sides + q.n_soft;
     }
     // The centring target never drops below a tenth of the tolerance: complementarity far
     // below it buys nothing and makes z/t, hence the condensed system, ill-conditioned.
@@ -446,6 +566,10 @@ bool StageQpSolver::iterate(std::vector<QpStage>& st, int N, const State& dx0, c
       q.zl.head(m) += alpha_d * q.dzl.head(m);
       q.tu.head(m) += alpha * q.dtu.head(m);
       q.zu.head(m) += alpha_d * q.dzu.head(m);
+      if (rho_ > 0.0) {
+        q.sl.head(m) += alpha * q.dsl.head(m);
+        q.su.head(m) += alpha * q.dsu.head(m);
+      }
     }
   }
   return true;
@@ -467,6 +591,9 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
                               const QpOptions& o) {
   QpResult out;
   reserve(N, static_cast<int>(st[0].C.rows()));
+  if (o.elastic_weight > 0.0 && o.warm)
+    throw std::invalid_argument("StageQpSolver: the elastic mode solves cold QPs only");
+  rho_ = o.elastic_weight;
   for (int k = 0; k <= N; ++k) std::fill(in_[k].keep.begin(), in_[k].keep.end(), 0);
   for (;;) {
     if (!iterate(st, N, dx0, o, out)) return out;
@@ -475,7 +602,13 @@ QpResult StageQpSolver::solve(std::vector<QpStage>& st, int N, const State& dx0,
     if (out.status != QpStatus::kSolved || !violatesDropped(st, N, o.tol)) break;
     ++out.resolves;
   }
-  for (int k = 0; k <= N; ++k) scatterMultipliers(in_[k], in_[k].zl, in_[k].zu, st[k]);
+  for (int k = 0; k <= N; ++k) {
+    scatterMultipliers(in_[k], in_[k].zl, in_[k].zu, st[k]);
+    if (rho_ > 0.0) {
+      const int n = in_[k].size();
+      out.elastic_violation += in_[k].sl.head(n).sum() + in_[k].su.head(n).sum();
+    }
+  }
   return out;
 }
 

@@ -633,14 +633,30 @@ TEST(ClosedLoop, ASolverThatAlwaysFailsEndsInASafeFailure) {
   EXPECT_LT((end - c.start.position).norm(), 0.1) << "it held the start position";
 }
 
-// The default course due in 2.5 s instead of 8 (timed for full thrust), flown by the Riccati
-// solver against flightParams(c, 0.2, seed) with the noise of the same seed.
-FlightResult flyTightDefault(std::uint64_t seed, ClosedLoopOptions opt) {
+// The default course due in 2.5 s instead of 8 (timed for full thrust), flown by `solver` (the
+// Riccati solver unless given) against flightParams(c, 0.2, seed) with the noise of the same seed.
+FlightResult flyTightDefault(std::uint64_t seed, ClosedLoopOptions opt,
+                             OcpSolver* solver = nullptr) {
   Course c = bundledCourse("default");
   c.timing.target_time = 2.5;
   opt.seed = seed;
-  RiccatiSolver solver;
-  return flyClosedLoop(c, flightParams(c, 0.2, false, seed), astarGuess(c), opt, solver);
+  RiccatiSolver riccati;
+  return flyClosedLoop(c, flightParams(c, 0.2, false, seed), astarGuess(c), opt,
+                       solver ? *solver : riccati);
+}
+
+// SQP's first QPs there have no solution (the rows linearised at the A* guess's hover cannot
+// all hold): solved in elastic mode the flight reaches and holds the target; without it every
+// step failed and the vehicle held its start.
+TEST(ClosedLoop, SqpFliesATightCourseWithElasticQps) {
+  SqpSolver sqp;
+  EXPECT_TRUE(flyTightDefault(1, ClosedLoopOptions{}, &sqp).verdict.success);
+  SqpOptions hard;
+  hard.qp_elastic_weight = 0.0;
+  SqpSolver without(hard);
+  const FlightResult r = flyTightDefault(1, ClosedLoopOptions{}, &without);
+  EXPECT_FALSE(r.verdict.success);
+  EXPECT_EQ(r.steps[0].solver_status, "line_search_failed");
 }
 
 // Its first solve needs 58 iterations, and its capped iterate (violation 0.057) is applied and

@@ -109,6 +109,25 @@ TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
   EXPECT_LT(b.iterations, 10);
 }
 
+// The default course due in 2.5 s (timed for full thrust): linearised at the A* guess's hover,
+// its rows cannot all hold together and the first QPs have no solution. In elastic mode SQP
+// converges from there, to a plan that holds when re-simulated; without it, it fails.
+TEST(SqpSolver, ElasticQpsConvergeWhereTheLinearisedRowsCannotHold) {
+  Course c = bundledCourse("default");
+  c.timing.target_time = 2.5;
+  SqpSolver solver;
+  const OpenLoopSolution s = solveOpenLoop(c, OcpOptions{}, astarGuess(c), solver, 200);
+  ASSERT_EQ(s.result.status, SolveStatus::kSuccess) << s.result.solver_status;
+  EXPECT_GT(solver.statistics().elastic, 0);
+  EXPECT_TRUE(checkSolution(c, s.trajectory, c.vehicle.params, 0.0).ok());
+  SqpOptions hard;
+  setSqpOption(hard, "qp_elastic=0");
+  SqpSolver without(hard);
+  const OpenLoopSolution f = solveOpenLoop(c, OcpOptions{}, astarGuess(c), without, 200);
+  EXPECT_EQ(f.result.status, SolveStatus::kFailure);
+  EXPECT_EQ(without.statistics().elastic, 0);
+}
+
 TEST(SqpSolver, GaussNewtonConvergesToTheExactHessiansPoint) {
   const Course c = bundledCourse("rotated");
   const Trajectory g = astarGuess(c);
@@ -148,6 +167,9 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   setSqpOption(o, "qp_max_iter=12");
   setSqpOption(o, "rti_feedback=qp");
   setSqpOption(o, "qp_warm_floor=0.01");
+  EXPECT_EQ(o.qp_elastic_weight, 1e4);
+  setSqpOption(o, "qp_elastic=0");
+  EXPECT_EQ(o.qp_elastic_weight, 0.0);
   EXPECT_FALSE(RtiSolver(o).preparesBeforeMeasurement());
   setSqpOption(o, "rti_theta=prior");
   EXPECT_TRUE(RtiSolver(o).preparesBeforeMeasurement());
@@ -175,7 +197,7 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   for (const char* bad :
        {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5", "rti_feedback=both",
         "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0", "rti_screen=-1", "rti_screen=inf",
-        "qp_warm_step=-0.1", "rti_damping=-1", "nonsense=1"})
+        "qp_warm_step=-0.1", "rti_damping=-1", "qp_elastic=-1", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "quadnav/solvers/stage_qp.hpp"
@@ -67,8 +68,10 @@ struct Kkt {
   double stationarity = 0, primal = 0, complementarity = 0, min_multiplier = 0, max_multiplier = 0;
 };
 
-// The KKT conditions of the QP, computed here independently of the solver's own residuals.
-Kkt kkt(const std::vector<QpStage>& st, int N, const State& dx0) {
+// The KKT conditions of the QP, computed here independently of the solver's own residuals;
+// with `elastic` > 0 those of its elastic mode: a row's violation e ≥ 0 (the least that makes
+// it hold) enters its slack, and its multiplier's complement ρ − y pairs with e.
+Kkt kkt(const std::vector<QpStage>& st, int N, const State& dx0, double elastic = 0.0) {
   Kkt e;
   auto pair = [&](double z, double slack) {
     e.complementarity = std::max(e.complementarity, std::abs(z * slack));
@@ -94,9 +97,14 @@ Kkt kkt(const std::vector<QpStage>& st, int N, const State& dx0) {
       if (std::isfinite(s.lo[i])) pair(s.zl[i], s.dw[i] - s.lo[i]);
       if (std::isfinite(s.hi[i])) pair(s.zu[i], s.hi[i] - s.dw[i]);
     }
+    auto side = [&](double y, double slack) {
+      const double e_side = elastic > 0.0 ? std::max(0.0, -slack) : 0.0;
+      pair(y, slack + e_side);
+      if (elastic > 0.0) pair(elastic - y, e_side);
+    };
     for (int i = 0; i < s.m; ++i) {
-      if (std::isfinite(s.rl[i])) pair(s.yl[i], c[i] - s.rl[i]);
-      if (std::isfinite(s.ru[i])) pair(s.yu[i], s.ru[i] - c[i]);
+      if (std::isfinite(s.rl[i])) side(s.yl[i], c[i] - s.rl[i]);
+      if (std::isfinite(s.ru[i])) side(s.yu[i], s.ru[i] - c[i]);
     }
   }
   return e;
@@ -201,6 +209,58 @@ TEST_P(StageQpRandom, AReusedSolverAnswersAsAFreshOne) {
     EXPECT_EQ(second[k].dw, again[k].dw) << k;
     EXPECT_EQ(second[k].lambda, again[k].lambda) << k;
   }
+}
+
+// The elastic mode of a QP whose rows can all hold, with a weight above its multipliers (an
+// exact penalty): the QP's own answer, no row violated.
+TEST_P(StageQpRandom, TheElasticModeOfAFeasibleQpGivesItsAnswer) {
+  const int N = GetParam();
+  const State dx0 = State::Constant(0.2);
+  QpOptions elastic;
+  elastic.elastic_weight = 1e4;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    std::vector<QpStage> hard = randomQp(N, seed, 2, dx0, 4), soft = hard;
+    StageQpSolver a, b;
+    ASSERT_EQ(a.solve(hard, N, dx0, QpOptions{}).status, QpStatus::kSolved) << seed;
+    const QpResult r = b.solve(soft, N, dx0, elastic);
+    ASSERT_EQ(r.status, QpStatus::kSolved) << seed;
+    EXPECT_LT(r.elastic_violation, 1e-7) << seed;
+    // (Both to t·z ≤ 1e-8: a side at its bound with a multiplier near 0 is placed to ~1e-5.)
+    for (int k = 0; k <= N; ++k) EXPECT_LT((hard[k].dw - soft[k].dw).norm(), 1e-5) << seed;
+    const Kkt e = kkt(soft, N, dx0);
+    EXPECT_LT(e.stationarity, 1e-7) << seed;
+    EXPECT_LT(e.primal, 1e-7) << seed;
+    EXPECT_GT(e.max_multiplier, 1e-2) << seed;
+  }
+}
+
+// A row that asks for an input beyond its bound (stage 2's first input ≥ 0.5, bounded by 0.3):
+// no solution; in elastic mode the input at its bound, the row violated by the 0.2 left, its
+// multiplier at the weight, and the elastic problem's KKT conditions hold.
+TEST(StageQp, AnElasticQpViolatesItsRowsByNoMoreThanItMust) {
+  const int N = 4;
+  std::vector<QpStage> st = randomQp(N, 6);
+  st[2].C.row(1).setZero();
+  st[2].C(1, kNx) = 1.0;
+  st[2].rl[1] = 0.5;
+  std::vector<QpStage> soft = st;
+  StageQpSolver solver;
+  QpOptions o;
+  o.max_iterations = 200;
+  EXPECT_NE(solver.solve(st, N, State::Zero(), o).status, QpStatus::kSolved);
+  o.elastic_weight = 1e3;
+  const QpResult r = solver.solve(soft, N, State::Zero(), o);
+  ASSERT_EQ(r.status, QpStatus::kSolved) << r.iterations;
+  EXPECT_NEAR(soft[2].dw[kNx], 0.3, 1e-6);
+  EXPECT_NEAR(r.elastic_violation, 0.2, 1e-6);
+  EXPECT_NEAR(soft[2].yl[1], 1e3, 1e-3);
+  const Kkt e = kkt(soft, N, State::Zero(), o.elastic_weight);
+  EXPECT_LT(e.stationarity, 1e-7);
+  EXPECT_LT(e.primal, 1e-7);
+  EXPECT_LT(e.complementarity, 1e-6);
+  EXPECT_GE(e.min_multiplier, 0.0);
+  o.warm = true;
+  EXPECT_THROW(solver.solve(soft, N, State::Zero(), o), std::invalid_argument);
 }
 
 TEST(StageQp, WithoutInequalitiesItIsTheRiccatiSolve) {

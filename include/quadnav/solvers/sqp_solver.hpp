@@ -29,6 +29,10 @@ struct SqpOptions {
   /// (a tighter tol continues the default's path), 1e-5 for RTI (docs/ocp.md).
   double qp_tol = 0.0;
   int qp_max_iterations = 50;  ///< its iteration cap
+  /// SQP only: a QP left without a solution (also after convexifying) is solved again in
+  /// elastic mode with this weight on its rows' violation (QpOptions::elastic_weight;
+  /// `--sqp qp_elastic=W`, 0: the solve fails instead; docs/ocp.md).
+  double qp_elastic_weight = 1e4;
   /// RTI: its QPs' warm slacks start at least qp_warm_step × the last step's largest |Δp|
   /// inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0: qp_warm_floor), and
   /// every slack–multiplier pair at t·z ≥ qp_warm_floor² (QpOptions::warm_floor, warm_product).
@@ -68,6 +72,7 @@ struct SqpStatistics {
   int qp_iterations = 0;  ///< interior-point iterations of all its QPs
   int qp_failures = 0;    ///< QPs that ended without a solution
   int convexified = 0;    ///< QPs solved again with the projected Hessian
+  int elastic = 0;        ///< QPs solved again in elastic mode (SqpOptions::qp_elastic_weight)
   int line_search_trials = 0;
   double prepare_s = 0.0;   ///< RTI: linearisation and QP set-up (before the measurement)
   double feedback_s = 0.0;  ///< RTI: the QP with the measured state, and the step

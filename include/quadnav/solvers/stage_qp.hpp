@@ -62,6 +62,12 @@ struct QpOptions {
   /// The same as soon as the residual exceeds this multiple of its lowest (RTI's QPs: 100; 0:
   /// never).
   double stall_growth = 0.0;
+  /// Elastic mode (SNOPT's): when > 0, every general and position row may be violated by an
+  /// elastic variable e ≥ 0 of cost elastic_weight · e, so that a QP whose linearised rows
+  /// cannot all hold still has a solution (the least weighted ℓ1 violation, the objective
+  /// beside it); its row multipliers are then at most the weight. Bounds stay hard. Cold
+  /// solves only. 0: off (docs/ocp.md).
+  double elastic_weight = 0.0;
 };
 
 enum class QpStatus { kSolved, kIterationCap, kFailure };
@@ -69,15 +75,16 @@ enum class QpStatus { kSolved, kIterationCap, kFailure };
 struct QpResult {
   QpStatus status = QpStatus::kFailure;
   int iterations = 0;
-  double residual = 0.0;          ///< the largest KKT residual at the returned point
-  int regularisations = 0;        ///< Riccati sweeps redone with δ·I added
-  bool last_regularised = false;  ///< the last factorisation needed δ > 0: the QP may not be
-                                  ///< convex at the returned point
-  int screened = 0;               ///< rows left out at the last solve (QpOptions::screen_radius)
-  int resolves = 0;               ///< solves redone with violated rows put back (iterations
-                                  ///< counts all of them)
-  int corrector_dropped = 0;      ///< solves that went on without Mehrotra's corrector after
-                                  ///< their residual stalled or grew (QpOptions::stall_*)
+  double residual = 0.0;           ///< the largest KKT residual at the returned point
+  int regularisations = 0;         ///< Riccati sweeps redone with δ·I added
+  bool last_regularised = false;   ///< the last factorisation needed δ > 0: the QP may not be
+                                   ///< convex at the returned point
+  int screened = 0;                ///< rows left out at the last solve (QpOptions::screen_radius)
+  int resolves = 0;                ///< solves redone with violated rows put back (iterations
+                                   ///< counts all of them)
+  int corrector_dropped = 0;       ///< solves that went on without Mehrotra's corrector after
+                                   ///< their residual stalled or grew (QpOptions::stall_*)
+  double elastic_violation = 0.0;  ///< elastic mode: the sum of the elastic variables at the end
 };
 
 /// Solves the QP of stages[0..N]. Workspaces are kept for the next solve of the same size.
@@ -106,10 +113,13 @@ class StageQpSolver {
   // vector), then the general rows, then the rows on the position alone (a dense m×3 block:
   // the box and obstacle rows). Each side is a lower (a_jᵀΔw − t_l = e_l) and an upper
   // (e_u − a_jᵀΔw − t_u = 0) one; a side that does not exist has on = 0, t = 1, z = 0 and
-  // every residual and step 0, so one vectorised expression serves all of them.
+  // every residual and step 0, so one vectorised expression serves all of them. In elastic
+  // mode a row's side holds an elastic variable s ≥ 0 too (a_jᵀΔw − t_l + s_l = e_l), whose
+  // multiplier ρ − z is eliminated; soft = 1 on those sides, 0 elsewhere (s = 0).
   struct Ineq {
     int nb = 0, mg = 0, mp = 0;                   // bounded variables, general rows, position rows
     int n_sides = 0;                              // the sides that exist
+    int n_soft = 0;                               // of them, those with an elastic variable
     std::array<int, kNw> var{};                   // bounded variable j -> its index in Δw
     std::vector<int> row;                         // general then position rows -> the stage's row
     Eigen::Matrix<double, Eigen::Dynamic, 3> Cp;  // the position rows' C on p
@@ -118,8 +128,9 @@ class StageQpSolver {
     Eigen::ArrayXd dtl, dzl, dtu, dzu, atl, azl, atu, azu;  // step, affine step
     Eigen::ArrayXd il, iu, jl, ju;  // 1/t and 1/z (0 where missing), formed once per iteration
     Eigen::ArrayXd av, w;           // a_jᵀv, side weights (scratch)
-    std::vector<int> dropped;       // rows left out (QpOptions::screen_radius)
-    std::vector<char> keep;         // rows never to leave out again in this solve
+    Eigen::ArrayXd soft, sl, su, dsl, dsu, asl, asu, wl, wu;  // elastic mode (wl, wu: weights)
+    std::vector<int> dropped;  // rows left out (QpOptions::screen_radius)
+    std::vector<char> keep;    // rows never to leave out again in this solve
     int size() const { return nb + mg + mp; }
   };
   void start(std::vector<QpStage>& st, int N, const State& dx0, const QpOptions& o);
@@ -133,6 +144,9 @@ class StageQpSolver {
   void condenseGradient(const std::vector<QpStage>& st, int N, double sigma_mu, bool corrector);
   void recover(const std::vector<QpStage>& st, int N, bool affine, double sigma_mu,
                bool corrector = true);
+  // Elastic mode: each side's Q of its Newton step into dsl/dsu, and the step from Q.
+  void elasticTerms(Ineq& q, int n, double sigma_mu, bool corrector);
+  void recoverElastic(Ineq& q, int n, bool affine, double sigma_mu, bool corrector);
   // The largest steps of the slacks and of the multipliers to their boundary (may exceed 1).
   std::pair<double, double> maxSteps(int N, bool affine) const;
   // The largest KKT residual, and μ; leaves H Δw + g in hg_ and the dynamics residuals in kkt_'s b.
@@ -142,6 +156,7 @@ class StageQpSolver {
   std::vector<StageVector> rd_;  // stationarity residual per stage
   std::vector<StageVector> hg_;  // H Δw + g per stage, at the Δw of the last residuals()
   double compl_ = 0.0;           // the largest t_i z_i
+  double rho_ = 0.0;             // QpOptions::elastic_weight of the solve in progress
   int rows_ = 0;
 };
 
