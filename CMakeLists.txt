@@ -80,6 +80,7 @@ add_library(quadnav_core
   src/solvers/riccati_solver.cpp
   src/solvers/stage_pool.cpp
   src/solvers/stage_qp.cpp
+  src/solvers/stage_qp_elastic.cpp
   src/solvers/sqp_solver.cpp
   src/report/files.cpp
   src/report/csv.cpp
