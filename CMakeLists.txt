@@ -57,6 +57,7 @@ add_library(quadnav_core
   src/model/discrete_derivatives.cpp
   src/course/course.cpp
   src/course/course_reader.cpp
+  src/course/course_warnings.cpp
   src/course/json_reader.cpp
   src/course/geometry.cpp
   src/course/trajectory_check.cpp

@@ -7,6 +7,8 @@
 #include "commands.hpp"
 #include "limits.hpp"
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/course/course_warnings.hpp"
+#include "quadnav/ocp/ocp_options.hpp"
 
 namespace quadnav::app {
 
@@ -65,19 +67,9 @@ int runCheck(const std::string& path) {
       v.params[kMass], hoverThrust(v.params), v.limits.thrust_min, v.limits.thrust_max,
       v.limits.total_thrust_max,
       v.limits.total_thrust_max >= 4 * v.limits.thrust_max ? ", inactive" : "", v.limits.radius);
-  // A lower bound on the travel time: no acceleration beats thrust plus gravity, and the
-  // target only needs to be reached within ε (starting with the start's speed).
-  const double a_max =
-      4.0 * v.params[kThrustGain] * v.limits.thrust_max / v.params[kMass] + v.params[kGravity];
-  const double d =
-      std::max(0.0, (c.target.position - c.start.position).norm() - c.target.tolerance);
-  const double v0 = c.start.velocity.norm();
-  const double t_min = (-v0 + std::sqrt(v0 * v0 + 2.0 * a_max * d)) / a_max;
-  if (c.timing.target_time < t_min)
-    std::printf(
-        "warning  target_time %.3g s is shorter than the fastest possible travel (%.3g s for %.3g "
-        "m at up to %.3g m/s^2): the target cannot be reached in time\n",
-        c.timing.target_time, t_min, d, a_max);
+  for (const std::string& w : timingWarnings(
+           c, c.timing.target_time - OcpOptions{}.terminal_margin_steps * c.timing.sample_time))
+    std::printf("warning  %s\n", w.c_str());
   if (c.has_true_vehicle) {
     std::printf("true vehicle differs in:");
     bool any = false;

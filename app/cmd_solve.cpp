@@ -7,7 +7,9 @@
 #include "commands.hpp"
 #include "control_options.hpp"
 #include "limits.hpp"
+#include "quadnav/common/log.hpp"
 #include "quadnav/course/course_reader.hpp"
+#include "quadnav/course/course_warnings.hpp"
 #include "quadnav/ocp/open_loop.hpp"
 #include "quadnav/ocp/solution_check.hpp"
 #include "quadnav/report/csv.hpp"
@@ -40,6 +42,9 @@ int runSolve(const SolveArgs& a) {
     return kExitMissionFailed;
   }
   if (!a.out.empty()) prepareOutputDirectory(a.out, {"solution.csv", "summary.json"});
+  for (const std::string& w : timingWarnings(
+           c, c.timing.target_time - nopt.ocp.terminal_margin_steps * c.timing.sample_time))
+    log::warning(w);
   const int N = c.timing.totalSteps();
   const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, *solver, nopt.cold_max_iterations);
   const SolveResult& r = ol.result;

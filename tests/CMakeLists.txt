@@ -8,6 +8,7 @@ add_executable(quadnav_tests
   ${PROJECT_SOURCE_DIR}/app/process_pool.cpp  # the unit verify runs its flights in
   model/test_dynamics.cpp
   course/test_course_reader.cpp
+  course/test_course_warnings.cpp
   course/test_geometry.cpp
   course/test_trajectory_check.cpp
   course/test_generator.cpp

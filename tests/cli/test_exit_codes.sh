@@ -296,6 +296,8 @@ PY
 expect 1 "crosses obstacles\[0\] at (" -- "$Q" plan "$tmp/thin.json" --resolution 0.5 --out "$tmp/thin.csv"
 [ -e "$tmp/thin.csv" ] && { echo "FAIL: plan wrote a path through an obstacle"; fail=1; }
 expect 0 "wrote" -- "$Q" plan "$tmp/thin.json" --out "$tmp/thin.csv"
+# check says so before anything flies: the wall is thinner than the nodes' spacing.
+expect 0 "can cut past the inflation (rho = 0.1 m) of obstacles \[0\]" -- "$Q" check "$tmp/thin.json"
 expect 1 "warning: the A\* path at resolution 0.5 m crosses obstacles\[0\]" -- "$Q" fly "$tmp/thin.json" --resolution 0.5 --perturb 0.2 --no-report --out "$tmp/thin"
 expect 0 "only 21 of the 40 obstacles" -- "$Q" generate --seed 3 --obstacles 40 --out "$tmp/g40.json"
 # A receding horizon that ends before the terminal window opens (step 75 here) reaches the
