@@ -70,18 +70,24 @@ constexpr int kRtiQpStallIterations = 4;
 // 0.3 → 117 after one corrected step; 12 → 9 QP iterations; 10 was worse than 100).
 constexpr double kRtiQpStallGrowth = 100.0;
 
-// The options of an RTI step's QP: warm, from slacks as far inside as the last step reached
-// (a small step leaves the active sides near their bounds, a large one needs room: with the
-// floor fixed at qp_warm_floor the bundled courses' QPs took 13 % more iterations; docs/ocp.md),
-// split steps, and rows left out within rti_screen, widened.
-QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
-  QpOptions q = qpOptions(o, true);
+// `q` warm started from the multipliers in the QP, its slacks as far inside as the last step
+// reached (a small step leaves the active sides near their bounds, a large one needs room: with
+// the floor fixed at qp_warm_floor the bundled courses' RTI QPs took 13 % more iterations;
+// docs/ocp.md), with split steps and the corrector dropped when it stalls.
+QpOptions warmQp(QpOptions q, const SqpOptions& o, double last_step) {
   const double f = o.qp_warm_floor;
+  q.warm = true;
   q.warm_floor = o.qp_warm_step > 0.0 ? std::clamp(o.qp_warm_step * last_step, 0.1 * f, f) : f;
   q.warm_product = f * f;
   q.split_step = true;
   q.stall_iterations = kRtiQpStallIterations;
   q.stall_growth = kRtiQpStallGrowth;
+  return q;
+}
+
+// The options of an RTI step's QP: warm, and rows left out within rti_screen, widened.
+QpOptions rtiQpOptions(const SqpOptions& o, double last_step) {
+  QpOptions q = warmQp(qpOptions(o, true), o, last_step);
   if (o.rti_screen > 0.0) q.screen_radius = std::max(o.rti_screen, kScreenStepFactor * last_step);
   return q;
 }
@@ -110,6 +116,12 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     if (kv.value != "prior" && kv.value != "updated")
       throw std::invalid_argument(flag + " rti_theta=" + kv.value + ": must be prior or updated");
     o.rti_prior_theta = kv.value == "prior";
+    return;
+  }
+  if (key == "warm_qp") {
+    if (kv.value != "on" && kv.value != "off")
+      throw std::invalid_argument(flag + " warm_qp=" + kv.value + ": must be on or off");
+    o.warm_qps = kv.value == "on";
     return;
   }
   if (key == "rti_warmup") {
@@ -148,7 +160,7 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
   throw std::invalid_argument(
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
-      "qp_max_iter, qp_elastic, qp_warm_floor, qp_warm_step, rti_feedback, rti_theta, "
+      "qp_max_iter, qp_elastic, qp_warm_floor, qp_warm_step, warm_qp, rti_feedback, rti_theta, "
       "rti_warmup, rti_screen, rti_damping)");
 }
 
@@ -170,7 +182,9 @@ struct QpWorkspace {
   }
 };
 
-struct SqpSolver::Workspace : QpWorkspace {};
+struct SqpSolver::Workspace : QpWorkspace {
+  double last_step = 0.0;  // the largest |Δp| of the last QP answer (the warm QPs' floor)
+};
 
 SqpSolver::SqpSolver(SqpOptions options) : options_(options), ws_(std::make_unique<Workspace>()) {}
 SqpSolver::~SqpSolver() = default;
@@ -188,7 +202,11 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   ws.reserve(ocp);
   stats_ = {};
   const bool exact = o.hessian == HessianApproximation::kExact;
-  it.initialise(ocp, start, request.warm_start && start.hasDuals(), kPush, 0.0);
+  const bool warm = request.warm_start && start.hasDuals();
+  // A warm solve's QPs start from the multipliers at hand, as RTI's do (SqpOptions::warm_qps);
+  // a cold one's from scratch, the path of the open-loop solves to their optimum.
+  const bool warm_qps = warm && o.warm_qps;
+  it.initialise(ocp, start, warm, kPush, 0.0);
   auto finish = [&](SolveStatus status, const char* word, int iterations) {
     SolveResult out = it.result(problem, status, word, iterations);
     out.qp_iterations = stats_.qp_iterations;
@@ -229,10 +247,14 @@ SolveResult SqpSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
       it.buildQp(ws.qp, project);
       projected = project;
       QpOptions qo = qpOptions(o, false, error);
-      if (elastic) qo.elastic_weight = o.qp_elastic_weight;
+      if (elastic)
+        qo.elastic_weight = o.qp_elastic_weight;
+      else if (warm_qps)
+        qo = warmQp(qo, o, ws.last_step);
       const QpResult q = ws.qp_solver.solve(ws.qp, N, State::Zero(), qo);
       stats_.qp_iterations += q.iterations;
       qp_last = q.iterations;
+      if (q.status != QpStatus::kFailure) ws.last_step = largestPositionStep(ws.qp, N);
       return q;
     };
     QpResult q = solveQp(false);

@@ -645,6 +645,27 @@ FlightResult flyTightDefault(std::uint64_t seed, ClosedLoopOptions opt,
                        solver ? *solver : riccati);
 }
 
+// SQP's warm solves (every step after the first) start their QPs from the multipliers at hand,
+// as RTI's do; the cold first solve's QPs start from scratch either way. The default course,
+// seed 1: the same first step, far fewer QP iterations after it, both flights successful.
+TEST(ClosedLoop, SqpsWarmSolvesWarmStartTheirQps) {
+  const Course c = bundledCourse("default");
+  ClosedLoopOptions o;
+  o.seed = 1;
+  SqpOptions cold_qps;
+  cold_qps.warm_qps = false;
+  SqpSolver warm, cold(cold_qps);
+  const FlightResult a = flyClosedLoop(c, flightParams(c, 0.2, false, 1), astarGuess(c), o, warm);
+  const FlightResult b = flyClosedLoop(c, flightParams(c, 0.2, false, 1), astarGuess(c), o, cold);
+  EXPECT_TRUE(a.verdict.success);
+  EXPECT_TRUE(b.verdict.success);
+  EXPECT_EQ(a.steps[0].qp_iterations, b.steps[0].qp_iterations);
+  int qa = 0, qb = 0;
+  for (std::size_t j = 1; j < a.steps.size(); ++j) qa += a.steps[j].qp_iterations;
+  for (std::size_t j = 1; j < b.steps.size(); ++j) qb += b.steps[j].qp_iterations;
+  EXPECT_LT(qa, qb / 2) << qa << " against " << qb;
+}
+
 // SQP's first QPs there have no solution (the rows linearised at the A* guess's hover cannot
 // all hold): solved in elastic mode the flight reaches and holds the target; without it every
 // step failed and the vehicle held its start.

@@ -170,6 +170,9 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_EQ(o.qp_elastic_weight, 1e4);
   setSqpOption(o, "qp_elastic=0");
   EXPECT_EQ(o.qp_elastic_weight, 0.0);
+  EXPECT_TRUE(o.warm_qps);
+  setSqpOption(o, "warm_qp=off");
+  EXPECT_FALSE(o.warm_qps);
   EXPECT_FALSE(RtiSolver(o).preparesBeforeMeasurement());
   setSqpOption(o, "rti_theta=prior");
   EXPECT_TRUE(RtiSolver(o).preparesBeforeMeasurement());
@@ -197,7 +200,7 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   for (const char* bad :
        {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5", "rti_feedback=both",
         "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0", "rti_screen=-1", "rti_screen=inf",
-        "qp_warm_step=-0.1", "rti_damping=-1", "qp_elastic=-1", "nonsense=1"})
+        "qp_warm_step=-0.1", "rti_damping=-1", "qp_elastic=-1", "warm_qp=yes", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 

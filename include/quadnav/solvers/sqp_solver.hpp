@@ -33,11 +33,16 @@ struct SqpOptions {
   /// elastic mode with this weight on its rows' violation (QpOptions::elastic_weight;
   /// `--sqp qp_elastic=W`, 0: the solve fails instead; docs/ocp.md).
   double qp_elastic_weight = 1e4;
-  /// RTI: its QPs' warm slacks start at least qp_warm_step × the last step's largest |Δp|
-  /// inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0: qp_warm_floor), and
-  /// every slack–multiplier pair at t·z ≥ qp_warm_floor² (QpOptions::warm_floor, warm_product).
+  /// RTI (and SQP's warm QPs): their warm slacks start at least qp_warm_step × the last step's
+  /// largest |Δp| inside their bounds, between qp_warm_floor / 10 and qp_warm_floor (0:
+  /// qp_warm_floor), and every slack–multiplier pair at t·z ≥ qp_warm_floor²
+  /// (QpOptions::warm_floor, warm_product).
   double qp_warm_floor = 0.01;
   double qp_warm_step = 0.3;  ///< `--sqp qp_warm_step=S`: S above (docs/ocp.md)
+  /// SQP only: the QPs of a warm solve (the closed loop's steps after the first) warm started
+  /// as RTI's are, from the multipliers at hand with the floors above (`--sqp warm_qp=on|off`);
+  /// a cold solve's QPs start from scratch either way (docs/ocp.md).
+  bool warm_qps = true;
   /// Exact: ∇²L, and when the QP is not convex with it (a Riccati factorisation needs a
   /// regularisation), every stage's block projected onto the positive semidefinite cone;
   /// Gauss–Newton: ∇²f only (convex as it is).
