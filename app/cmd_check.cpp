@@ -67,8 +67,7 @@ int runCheck(const std::string& path) {
       v.params[kMass], hoverThrust(v.params), v.limits.thrust_min, v.limits.thrust_max,
       v.limits.total_thrust_max,
       v.limits.total_thrust_max >= 4 * v.limits.thrust_max ? ", inactive" : "", v.limits.radius);
-  for (const std::string& w : timingWarnings(
-           c, c.timing.target_time - OcpOptions{}.terminal_margin_steps * c.timing.sample_time))
+  for (const std::string& w : timingWarnings(c, OcpOptions{}.terminal_margin_steps))
     std::printf("warning  %s\n", w.c_str());
   if (c.has_true_vehicle) {
     std::printf("true vehicle differs in:");

@@ -238,8 +238,7 @@ int runFly(FlyArgs a) {
                   ? (std::to_string(static_cast<int>(a.perturb * 100 + 0.5)) + " %").c_str()
                   : (c.has_true_vehicle ? "course true_vehicle" : "none"),
               static_cast<unsigned long long>(a.seed), a.noise.c_str());
-  for (const std::string& w : timingWarnings(
-           c, c.timing.target_time - opt.nmpc.ocp.terminal_margin_steps * c.timing.sample_time))
+  for (const std::string& w : timingWarnings(c, opt.nmpc.ocp.terminal_margin_steps))
     log::warning(w);
   if (opt.input_noise > 0.0 || opt.ekf.input_noise > 0.0)
     std::printf("         input noise %.3g N per rotor, the EKF assumes %.3g N\n", opt.input_noise,

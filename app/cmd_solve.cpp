@@ -42,9 +42,7 @@ int runSolve(const SolveArgs& a) {
     return kExitMissionFailed;
   }
   if (!a.out.empty()) prepareOutputDirectory(a.out, {"solution.csv", "summary.json"});
-  for (const std::string& w : timingWarnings(
-           c, c.timing.target_time - nopt.ocp.terminal_margin_steps * c.timing.sample_time))
-    log::warning(w);
+  for (const std::string& w : timingWarnings(c, nopt.ocp.terminal_margin_steps)) log::warning(w);
   const int N = c.timing.totalSteps();
   const OpenLoopSolution ol = solveOpenLoop(c, nopt.ocp, guess, *solver, nopt.cold_max_iterations);
   const SolveResult& r = ol.result;

@@ -16,7 +16,7 @@ double chordDepth(double L, double r, double half) {
 }
 }  // namespace
 
-std::vector<std::string> timingWarnings(const Course& c, double window_time) {
+std::vector<std::string> timingWarnings(const Course& c, int margin_steps) {
   std::vector<std::string> out;
   char line[512];
   const auto& v = c.vehicle;
@@ -37,6 +37,7 @@ std::vector<std::string> timingWarnings(const Course& c, double window_time) {
   }
   // The nodes' spacing at the mean speed this timing needs (an accelerate-then-brake flight
   // peaks near twice it), against the inflated ellipses' sharpest curvature b'^2 / a'.
+  const double window_time = c.timing.windowTime(margin_steps);
   if (window_time <= 0.0 || c.obstacles.empty()) return out;
   const double rho = c.inflation();
   const double mean = d / window_time, L = mean * c.timing.sample_time;

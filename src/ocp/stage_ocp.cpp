@@ -18,7 +18,7 @@ StageOcp::StageOcp(const Course& course, const OcpOptions& options)
       box_c_(course.box.center()),
       limits_(course.vehicle.limits),
       theta_(course.vehicle.params) {
-  t_window_ = course.timing.target_time - options.terminal_margin_steps * dt_;
+  t_window_ = course.timing.windowTime(options.terminal_margin_steps);
   const double r = limits_.radius;
   box_half_ = (0.5 * course.box.size()).array() - r - options.wall_margin;
   const double grow = course.inflation() + r + options.obstacle_margin;

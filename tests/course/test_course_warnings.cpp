@@ -11,9 +11,7 @@ namespace {
 using testing::bundledCourse;
 
 // The window opens five samples before the target time (OcpOptions::terminal_margin_steps).
-std::vector<std::string> warnings(const Course& c) {
-  return timingWarnings(c, c.timing.target_time - 5 * c.timing.sample_time);
-}
+std::vector<std::string> warnings(const Course& c) { return timingWarnings(c, 5); }
 
 TEST(TimingWarnings, NoneForTheBundledCourses) {
   for (const char* name : {"default", "rotated", "flyover", "narrow10", "maze", "forest"})

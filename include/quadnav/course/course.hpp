@@ -39,6 +39,8 @@ struct TimingSpec {
   int totalSteps() const;
   /// Number of control steps to the target time, round(T_t / T_s).
   int targetSteps() const;
+  /// When a terminal window opening `margin_steps` samples before T_t opens [s].
+  double windowTime(int margin_steps) const { return target_time - margin_steps * sample_time; }
 };
 
 struct Course {

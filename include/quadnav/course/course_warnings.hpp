@@ -10,8 +10,8 @@ namespace quadnav {
 
 /// The warnings, in words (none: empty): a target time shorter than the fastest possible travel,
 /// and a speed at which the straight flight between two nodes (T_s apart) can cut an obstacle
-/// past its inflation, the NMPC constraining the nodes only. `window_time` [s] is when the
-/// NMPC's terminal window opens (the target time less its margin).
-std::vector<std::string> timingWarnings(const Course& c, double window_time);
+/// past its inflation, the NMPC constraining the nodes only, its terminal window opening
+/// `margin_steps` samples before the target time (OcpOptions::terminal_margin_steps).
+std::vector<std::string> timingWarnings(const Course& c, int margin_steps);
 
 }  // namespace quadnav
