@@ -149,6 +149,10 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
     o.rti_damping = ot::number(flag, kv, false);
     return;
   }
+  if (key == "rti_max_violation") {
+    o.rti_max_violation = ot::number(flag, kv, false);
+    return;
+  }
   if (key == "qp_warm_step") {
     o.qp_warm_step = ot::number(flag, kv, false);
     return;
@@ -161,7 +165,7 @@ void setSqpOption(SqpOptions& o, const std::string& text) {
       flag + " " + text + ": unknown option '" + key +
       "' (tol, constr_viol_tol, dual_inf_tol, compl_inf_tol, qp_tol, "
       "qp_max_iter, qp_elastic, qp_warm_floor, qp_warm_step, warm_qp, rti_feedback, rti_theta, "
-      "rti_warmup, rti_screen, rti_damping)");
+      "rti_warmup, rti_screen, rti_damping, rti_max_violation)");
 }
 
 // The iterate and the QP of SQP and RTI, sized for a horizon and a row count.
@@ -342,11 +346,21 @@ void RtiSolver::reserve(const MultipleShootingProblem& problem) {
   ws_->reserve(problem.stages());
 }
 
+bool RtiSolver::beyondMaxViolation(const SolveResult& r) const {
+  return options_.rti_max_violation > 0.0 &&
+         !(r.max_constraint_violation <= options_.rti_max_violation);
+}
+
+bool RtiSolver::farFromFeasible(const SolveResult& r) const {
+  return !r.converged() && beyondMaxViolation(r);
+}
+
 SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                 const SolveRequest& request) {
   stats_ = {};
   if (!request.warm_start || !start.hasDuals()) {
     SolveResult out = first_.solveOcp(problem, start, request);
+    full_unfinished_ = farFromFeasible(out);
     // The RTI steps' workspaces are allocated here, with the full solve, not in the next step
     // (unless reserve() did it already).
     const auto t0 = Clock::now();
@@ -367,8 +381,32 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     stats_.feedback_s = out.solve_time_s - out.prepare_time_s;
     return out;
   }
+  // A full solve stopped at its cap beyond rti_max_violation is continued by the interior
+  // point's warm solve, as the Riccati solver continues it: an RTI step from a point that far
+  // from feasible lands no nearer.
+  if (full_unfinished_) {
+    SolveResult out = first_.solveOcp(problem, start, request);
+    full_unfinished_ = farFromFeasible(out);
+    stats_.feedback_s = out.solve_time_s;
+    return out;
+  }
   prepare(problem, start);
-  return feedback(problem);
+  SolveResult out = feedback(problem);
+  // One step is an iterate, not a solution: a plan that violates the constraints by more than
+  // rti_max_violation is not applied; the step is the interior point's warm solve from the same
+  // start instead, within the request's cap, as the Riccati solver's step would be (docs/ocp.md).
+  if (out.status == SolveStatus::kSuccess && beyondMaxViolation(out)) {
+    SolveResult full = first_.solveOcp(problem, start, request);
+    full_unfinished_ = farFromFeasible(full);
+    full.solve_time_s += out.solve_time_s;
+    full.prepare_time_s = out.prepare_time_s;
+    full.qp_iterations = out.qp_iterations;
+    full.iterations += 1;
+    full.solver_status = "rti_infeasible+" + full.solver_status;
+    stats_.feedback_s = full.solve_time_s - full.prepare_time_s;  // the input waits for it
+    return full;
+  }
+  return out;
 }
 
 void RtiSolver::prepare(const MultipleShootingProblem& problem, const PrimalDual& start) {

@@ -680,6 +680,30 @@ TEST(ClosedLoop, SqpFliesATightCourseWithElasticQps) {
   EXPECT_EQ(r.steps[0].solver_status, "line_search_failed");
 }
 
+// RTI's plans on that course are far from feasible (violations of 0.3–3.3, where the bundled
+// courses' stay within 0.025): on seed 5 the vehicle tumbled into obstacle 3 while RTI steps
+// kept being applied and then failed. With rti_max_violation such a step is the interior
+// point's warm solve instead (and the next ones continue it while it is unfinished far from
+// feasible): seed 5 succeeds, then RTI resumes.
+TEST(ClosedLoop, RtiStepsFarFromFeasibleAreSolvedByTheInteriorPoint) {
+  SqpOptions o;  // as `fly --solver rti`
+  o.hessian = HessianApproximation::kGaussNewton;
+  SqpOptions off = o;
+  off.rti_max_violation = 0.0;
+  RtiSolver unguarded(off);
+  EXPECT_FALSE(flyTightDefault(5, ClosedLoopOptions{}, &unguarded).verdict.safe());
+  RtiSolver rti(o);
+  const FlightResult r = flyTightDefault(5, ClosedLoopOptions{}, &rti);
+  EXPECT_TRUE(r.verdict.success) << r.verdict.failures[0];
+  int replaced = 0, rti_steps = 0;
+  for (const StepLog& l : r.steps) {
+    replaced += l.solver_status.rfind("rti_infeasible+", 0) == 0;
+    rti_steps += l.solver_status == "rti_step";
+  }
+  EXPECT_GE(replaced, 1);
+  EXPECT_GT(rti_steps, static_cast<int>(r.steps.size()) / 2);  // RTI resumes after them
+}
+
 // Its first solve needs 58 iterations, and its capped iterate (violation 0.057) is applied and
 // continued. With the bound at 1e-2 the vehicle held its start while the time ran out.
 TEST(ClosedLoop, ATightCoursesCappedFirstPlanIsFlown) {

@@ -190,6 +190,9 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   EXPECT_EQ(o.rti_damping, 10.0);
   setSqpOption(o, "rti_damping=0");
   EXPECT_EQ(o.rti_damping, 0.0);
+  EXPECT_EQ(o.rti_max_violation, 0.5);
+  setSqpOption(o, "rti_max_violation=0");
+  EXPECT_EQ(o.rti_max_violation, 0.0);
   EXPECT_EQ(o.qp_warm_step, 0.3);
   setSqpOption(o, "qp_warm_step=0");
   EXPECT_EQ(o.qp_warm_step, 0.0);
@@ -200,7 +203,8 @@ TEST(SqpSolver, OptionsAreValidatedByName) {
   for (const char* bad :
        {"qp_tol", "qp_tol=", "qp_tol=-1", "qp_tol=x", "qp_max_iter=1.5", "rti_feedback=both",
         "rti_theta=new", "rti_warmup=yes", "qp_warm_floor=0", "rti_screen=-1", "rti_screen=inf",
-        "qp_warm_step=-0.1", "rti_damping=-1", "qp_elastic=-1", "warm_qp=yes", "nonsense=1"})
+        "qp_warm_step=-0.1", "rti_damping=-1", "qp_elastic=-1", "warm_qp=yes",
+        "rti_max_violation=-0.1", "rti_max_violation=nan", "nonsense=1"})
     EXPECT_THROW(setSqpOption(o, bad), std::invalid_argument) << bad;
 }
 

@@ -66,6 +66,13 @@ struct SqpOptions {
   /// Gauss–Newton Hessian: without it the flyover's plan swung ±1.5 m from step to step. A step
   /// of 0 is unchanged by it, so RTI's fixed points are too (docs/ocp.md).
   double rti_damping = 10.0;
+  /// RTI only: a step whose plan violates the constraints (dynamics, bounds, rows) by more than
+  /// this is not applied: the interior point's warm solve from the same start replaces it, as
+  /// the Riccati solver's step (solver status "rti_infeasible+…"; `--sqp rti_max_violation=V`,
+  /// 0: never). RTI's plans stay within 0.025 on the bundled courses and single steps of random
+  /// ones reach 0.14; on a course timed near full thrust they were 0.3–3.3 off and the vehicle
+  /// tumbled into an obstacle (docs/ocp.md, "RTI far from feasible").
+  double rti_max_violation = 0.5;
 };
 
 /// Parses "key=value" (as given to --sqp) into `options`; throws std::invalid_argument naming
@@ -108,9 +115,11 @@ class SqpSolver : public OcpSolver {
 /// shifted previous solution: prepare() linearises at that guess — its stage 0 included, so it
 /// needs no measurement — and builds the QP (and with RtiFeedback::kSensitivity solves it for
 /// the predicted state x_0 of the guess); feedback() brings in the measured x̂ and takes the
-/// step. A warm step whose QP is solved returns kSuccess ("rti_step"); one whose QP fails
-/// returns kFailure, and the loop treats it as any failed solve. SolveResult::prepare_time_s
-/// holds the time outside the feedback phase (preparation, and the bookkeeping after the step).
+/// step. A warm step whose QP is solved returns kSuccess ("rti_step"), unless its plan is further
+/// from feasible than SqpOptions::rti_max_violation (then the interior point's warm solve
+/// replaces it); one whose QP fails returns kFailure, and the loop treats it as any failed
+/// solve. SolveResult::prepare_time_s holds the time outside the feedback phase (preparation,
+/// and the bookkeeping after the step).
 class RtiSolver : public OcpSolver {
  public:
   /// `options` for the RTI steps, `first` for the full solves (its own Hessian option).
@@ -120,7 +129,10 @@ class RtiSolver : public OcpSolver {
   bool preparesBeforeMeasurement() const override { return options_.rti_prior_theta; }
   /// The full solve's workspaces and the RTI steps' (linearisation, QP).
   void reserve(const MultipleShootingProblem& problem) override;
-  /// prepare() then feedback() when `request` is warm (with duals); the full solve otherwise.
+  /// prepare() then feedback() when `request` is warm (with duals); the full solve otherwise,
+  /// and the interior point's warm solve when the last full solve stopped at its cap further
+  /// from feasible than SqpOptions::rti_max_violation (it continues that solve, as the Riccati
+  /// solver's step would).
   SolveResult solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                        const SolveRequest& request) override;
   /// Linearises `problem` at `start` and builds the QP (does not read problem's x̂).
@@ -132,7 +144,12 @@ class RtiSolver : public OcpSolver {
  private:
   struct Workspace;
   SqpOptions options_;
+  // Whether r violates the constraints by more than rti_max_violation (when that is on); and
+  // whether it is also unconverged, so that the next step continues it by the interior point.
+  bool beyondMaxViolation(const SolveResult& r) const;
+  bool farFromFeasible(const SolveResult& r) const;
   RiccatiSolver first_;
+  bool full_unfinished_ = false;  // the last full solve stopped at its cap, far from feasible
   SqpStatistics stats_;
   std::unique_ptr<Workspace> ws_;
 };
