@@ -396,7 +396,11 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   // rti_max_violation is not applied; the step is the interior point's warm solve from the same
   // start instead, within the request's cap, as the Riccati solver's step would be (docs/ocp.md).
   if (out.status == SolveStatus::kSuccess && beyondMaxViolation(out)) {
-    SolveResult full = first_.solveOcp(problem, start, request);
+    // (Not predicted along the interior point's last factorisation: the previous step was RTI's,
+    // and that factorisation may be many steps old. A continuation below follows its own.)
+    SolveRequest unpredicted = request;
+    unpredicted.shifted = false;
+    SolveResult full = first_.solveOcp(problem, start, unpredicted);
     full_unfinished_ = farFromFeasible(full);
     full.solve_time_s += out.solve_time_s;
     full.prepare_time_s = out.prepare_time_s;
