@@ -397,7 +397,7 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   // start instead, within the request's cap, as the Riccati solver's step would be (docs/ocp.md).
   if (out.status == SolveStatus::kSuccess && beyondMaxViolation(out)) {
     // (Not predicted along the interior point's last factorisation: the previous step was RTI's,
-    // and that factorisation may be many steps old. A continuation below follows its own.)
+    // and that factorisation may be many steps old. A continuation, above, follows its own.)
     SolveRequest unpredicted = request;
     unpredicted.shifted = false;
     SolveResult full = first_.solveOcp(problem, start, unpredicted);
