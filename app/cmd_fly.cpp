@@ -144,9 +144,12 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
                   : "");
   if (a.control.solver == "rti" || a.control.solver == "sqp") {
     std::vector<double> prep, qp;
-    for (const StepLog& l : r.steps) {
-      prep.push_back(l.prepare_s);
-      qp.push_back(l.qp_iterations);
+    int full = 0;  // RTI: steps after the first that the interior point solved (more than one
+                   // iteration: a retry, or a plan beyond rti_max_violation; docs/ocp.md)
+    for (std::size_t k = 0; k < r.steps.size(); ++k) {
+      prep.push_back(r.steps[k].prepare_s);
+      qp.push_back(r.steps[k].qp_iterations);
+      full += k > 0 && r.steps[k].iterations > 1;
     }
     const nlohmann::json& when = summary["control"]["rti_theta"];
     const char* prepared = when == "prior"     ? " (before the measurement: rti_theta=prior)"
@@ -154,10 +157,14 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
                                                : "";
     std::printf(
         "phases   feedback median %.2f ms, p99 %.2f ms, max %.2f ms; preparation median %.2f ms%s; "
-        "QP iterations per step median %.0f, max %.0f\n",
+        "QP iterations per step median %.0f, max %.0f%s\n",
         1e3 * cs["feedback_median_s"].get<double>(), 1e3 * cs["feedback_p99_s"].get<double>(),
         1e3 * cs["feedback_max_s"].get<double>(), 1e3 * percentile(prep, 0.5), prepared,
-        percentile(qp, 0.5), percentile(qp, 1.0));
+        percentile(qp, 0.5), percentile(qp, 1.0),
+        a.control.solver == "rti"
+            ? ("; steps after the first solved by the interior point " + std::to_string(full))
+                  .c_str()
+            : "");
   }
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNphysical; ++i)
