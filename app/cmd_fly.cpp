@@ -151,6 +151,10 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
       qp.push_back(r.steps[k].qp_iterations);
       full += k > 0 && r.steps[k].iterations > 1;
     }
+    const std::string by_interior_point =
+        a.control.solver == "rti"
+            ? "; steps after the first solved by the interior point " + std::to_string(full)
+            : "";
     const nlohmann::json& when = summary["control"]["rti_theta"];
     const char* prepared = when == "prior"     ? " (before the measurement: rti_theta=prior)"
                            : when == "updated" ? " (after the EKF update: rti_theta=updated)"
@@ -160,11 +164,7 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
         "QP iterations per step median %.0f, max %.0f%s\n",
         1e3 * cs["feedback_median_s"].get<double>(), 1e3 * cs["feedback_p99_s"].get<double>(),
         1e3 * cs["feedback_max_s"].get<double>(), 1e3 * percentile(prep, 0.5), prepared,
-        percentile(qp, 0.5), percentile(qp, 1.0),
-        a.control.solver == "rti"
-            ? ("; steps after the first solved by the interior point " + std::to_string(full))
-                  .c_str()
-            : "");
+        percentile(qp, 0.5), percentile(qp, 1.0), by_interior_point.c_str());
   }
   std::printf("params   %-12s %12s %12s %8s\n", "", "true", "estimated", "error");
   for (int i = 0; i < kNphysical; ++i)

@@ -351,16 +351,18 @@ bool RtiSolver::beyondMaxViolation(const SolveResult& r) const {
          !(r.max_constraint_violation <= options_.rti_max_violation);
 }
 
-bool RtiSolver::farFromFeasible(const SolveResult& r) const {
-  return !r.converged() && beyondMaxViolation(r);
+SolveResult RtiSolver::fullSolve(const MultipleShootingProblem& problem, const PrimalDual& start,
+                                 const SolveRequest& request) {
+  SolveResult out = first_.solveOcp(problem, start, request);
+  full_unfinished_ = !out.converged() && beyondMaxViolation(out);
+  return out;
 }
 
 SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const PrimalDual& start,
                                 const SolveRequest& request) {
   stats_ = {};
   if (!request.warm_start || !start.hasDuals()) {
-    SolveResult out = first_.solveOcp(problem, start, request);
-    full_unfinished_ = farFromFeasible(out);
+    SolveResult out = fullSolve(problem, start, request);
     // The RTI steps' workspaces are allocated here, with the full solve, not in the next step
     // (unless reserve() did it already).
     const auto t0 = Clock::now();
@@ -385,8 +387,7 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
   // point's warm solve, as the Riccati solver continues it: an RTI step from a point that far
   // from feasible lands no nearer.
   if (full_unfinished_) {
-    SolveResult out = first_.solveOcp(problem, start, request);
-    full_unfinished_ = farFromFeasible(out);
+    SolveResult out = fullSolve(problem, start, request);
     stats_.feedback_s = out.solve_time_s;
     return out;
   }
@@ -400,8 +401,7 @@ SolveResult RtiSolver::solveOcp(const MultipleShootingProblem& problem, const Pr
     // and that factorisation may be many steps old. A continuation, above, follows its own.)
     SolveRequest unpredicted = request;
     unpredicted.shifted = false;
-    SolveResult full = first_.solveOcp(problem, start, unpredicted);
-    full_unfinished_ = farFromFeasible(full);
+    SolveResult full = fullSolve(problem, start, unpredicted);
     full.solve_time_s += out.solve_time_s;
     full.prepare_time_s = out.prepare_time_s;
     full.qp_iterations = out.qp_iterations;

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "quadnav/course/course_warnings.hpp"
+#include "quadnav/ocp/ocp_options.hpp"
 #include "tests/bundled_courses.hpp"
 
 namespace quadnav {
@@ -10,8 +11,10 @@ namespace {
 
 using testing::bundledCourse;
 
-// The window opens five samples before the target time (OcpOptions::terminal_margin_steps).
-std::vector<std::string> warnings(const Course& c) { return timingWarnings(c, 5); }
+// With the NMPC's window, five samples before the target time.
+std::vector<std::string> warnings(const Course& c) {
+  return timingWarnings(c, OcpOptions{}.terminal_margin_steps);
+}
 
 TEST(TimingWarnings, NoneForTheBundledCourses) {
   for (const char* name : {"default", "rotated", "flyover", "narrow10", "maze", "forest"})

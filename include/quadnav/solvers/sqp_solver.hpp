@@ -144,10 +144,12 @@ class RtiSolver : public OcpSolver {
  private:
   struct Workspace;
   SqpOptions options_;
-  // Whether r violates the constraints by more than rti_max_violation (when that is on); and
-  // whether it is also unconverged, so that the next step continues it by the interior point.
+  // Whether r violates the constraints by more than rti_max_violation (when that is on).
   bool beyondMaxViolation(const SolveResult& r) const;
-  bool farFromFeasible(const SolveResult& r) const;
+  // The interior point's solve; remembers whether it stopped unconverged beyond the bound, so
+  // that the next step continues it.
+  SolveResult fullSolve(const MultipleShootingProblem& problem, const PrimalDual& start,
+                        const SolveRequest& request);
   RiccatiSolver first_;
   bool full_unfinished_ = false;  // the last full solve stopped at its cap, far from feasible
   SqpStatistics stats_;
