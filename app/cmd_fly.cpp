@@ -125,10 +125,10 @@ void printFlight(const Course& c, const FlyArgs& a, const ClosedLoopOptions& opt
       v.clearance.min_clearance, v.max_target_error, v.effort, v.max_total_thrust);
   std::printf(
       "compute  total %.3f s (A* %.3f s), per step median %.1f ms, p99 %.1f ms, max %.1f ms; "
-      "fallbacks %d, capped iterates applied %d\n",
+      "fallbacks %d, capped iterates applied %d, cold restarts %d\n",
       cs["total_s"].get<double>(), plan_s, 1e3 * cs["step_median_s"].get<double>(),
       1e3 * cs["step_p99_s"].get<double>(), 1e3 * cs["step_max_s"].get<double>(), r.fallbacks,
-      r.capped_applied);
+      r.capped_applied, r.cold_restarts);
   if (!r.presolve_status.empty())
     std::printf("presolve %d iterations, %.1f ms before t = 0 (%s); counted in the total\n",
                 r.presolve_iterations, 1e3 * r.presolve_s, r.presolve_status.c_str());

@@ -195,6 +195,8 @@ FlightResult flyClosedLoop(const Course& course, const Params& true_params, cons
     entry.feedback_s = s.result.solve_time_s - s.result.prepare_time_s;
     entry.qp_iterations = s.result.qp_iterations;
     entry.horizon = s.horizon;
+    entry.cold_restart = s.retried || s.result.restarted_cold;
+    out.cold_restarts += entry.cold_restart;
     if (j == 0) out.first_plan = s.plan;
 
     // A plan is applied only when every number in it is finite, whatever status the solver

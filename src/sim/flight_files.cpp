@@ -51,6 +51,7 @@ std::vector<std::string> stepsColumns() {
   params("th_", kNphysical, kNtheta);
   params("sd_", kNphysical, kNtheta);
   c.push_back("fault_detected");
+  c.push_back("cold_restart");
   return c;
 }
 
@@ -75,7 +76,8 @@ std::string stepsCsv(const FlightResult& r) {
          (l.outlier ? "1" : "0") + "," + l.input_source + "," + (l.reseeded ? "1" : "0");
     for (int i = kNphysical; i < kNtheta; ++i) s += "," + formatNumber(l.th_est[i]);
     for (int i = kNphysical; i < kNtheta; ++i) s += "," + formatNumber(l.th_std[i]);
-    s += std::string(",") + (l.fault_detected ? "1" : "0") + "\n";
+    s += std::string(",") + (l.fault_detected ? "1" : "0") + "," + (l.cold_restart ? "1" : "0") +
+         "\n";
   }
   return s;
 }
@@ -138,6 +140,7 @@ nlohmann::json flightSummary(const Course& c, const FlightResult& r, const Fligh
         {"deadline_misses", r.deadline_misses},
         {"max_consecutive_fallbacks", r.max_consecutive_fallbacks},
         {"reseeds", r.reseeds},
+        {"cold_restarts", r.cold_restarts},
         {"capped_iterates_applied", r.capped_applied},
         {"presolve_s", r.presolve_s},
         {"presolve_iterations", r.presolve_iterations},

@@ -79,7 +79,7 @@ head -1 "$tmp/f/steps.csv" | grep -q '^t,y_px,.*,y_r,est_px,.*,est_r,th_mass,th_
 expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "$tmp/sqp"
 expect 0 "(after the EKF update: rti_theta=updated)" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
 grep -q "steps after the first solved by the interior point 0$" "$tmp/out" || { echo "FAIL: fly does not count RTI's steps by the interior point"; fail=1; }
-head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded,th_rotor1,th_rotor2,th_rotor3,th_rotor4,th_wind_n,th_wind_e,th_wind_d,sd_rotor1,sd_rotor2,sd_rotor3,sd_rotor4,sd_wind_n,sd_wind_e,sd_wind_d,fault_detected$' || { echo "FAIL: steps.csv has no RTI phase and condition columns"; fail=1; }
+head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded,th_rotor1,th_rotor2,th_rotor3,th_rotor4,th_wind_n,th_wind_e,th_wind_d,sd_rotor1,sd_rotor2,sd_rotor3,sd_rotor4,sd_wind_n,sd_wind_e,sd_wind_d,fault_detected,cold_restart$' || { echo "FAIL: steps.csv has no RTI phase and condition columns"; fail=1; }
 # The operating conditions estimated (model.md version 2): a weak rotor is flown and named.
 expect 2 "--estimate" -- "$Q" fly "$C/default.json" --estimate gusts --out "$tmp/bad_estimate"
 [ ! -e "$tmp/bad_estimate" ] || { echo "FAIL: a bad --estimate created its output directory"; fail=1; }

@@ -586,6 +586,11 @@ TEST(ClosedLoop, FailedSolvesFallBackToLqrOnTheLastPlanAndReseed) {
   EXPECT_FALSE(r.steps[41].reseeded);
   EXPECT_EQ(r.reseeds, 1);
   EXPECT_EQ(r.steps[13].u, solver.plans[13].u[0]);
+  // Each failed warm solve was retried cold from its primal point (and failed again); the
+  // re-seeded step 13 was cold to begin with.
+  for (int k : {10, 11, 12, 40}) EXPECT_TRUE(r.steps[k].cold_restart) << k;
+  EXPECT_FALSE(r.steps[13].cold_restart);
+  EXPECT_EQ(r.cold_restarts, 4);
   EXPECT_TRUE(r.verdict.success) << (r.verdict.failures.empty() ? "" : r.verdict.failures[0]);
 }
 

@@ -111,6 +111,9 @@ struct StepLog {
   bool reseeded = false;  ///< the solver was re-seeded before this step's solve
   /// The measurement failed the gate but fitted a sudden change of the estimated conditions.
   bool fault_detected = false;
+  /// The warm start was given up and the step solved cold from its primal point: by the solver
+  /// at once (too far from feasible) or after the warm solve failed (the loop's retry).
+  bool cold_restart = false;
 };
 
 struct FlightResult {
@@ -125,6 +128,7 @@ struct FlightResult {
   int max_consecutive_fallbacks = 0;
   int deadline_misses = 0;  ///< control steps whose compute exceeded T_s
   int reseeds = 0;
+  int cold_restarts = 0;                ///< steps with cold_restart
   int measurements_rejected = 0;        ///< by the EKF's χ² gate or as non-finite
   int faults_detected = 0;              ///< measurements taken as a sudden change of the conditions
   int estimator_reinitialisations = 0;  ///< the EKF restarted from a measurement after it was lost
