@@ -109,6 +109,45 @@ TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
   EXPECT_LT(b.iterations, 10);
 }
 
+// The default course's problem has several local optima within 2 % of each other, and IPOPT's
+// from the A* guess is not the lowest. SQP's is a strict local minimum, not a saddle: from its
+// point moved by 0.01·sin(1.7 i) in every variable SQP returns to it. Moved by 0.08–0.1 along
+// sin(f i), f = 0.36–0.38, SQP warm started there converges to 4.8404 (3 of these 9 starts
+// here, the others back at 4.8916: which one is chaotic in the start), below IPOPT's 4.8604,
+// a point IPOPT accepts too (docs/ocp.md, "SQP at tight tolerances").
+TEST(SqpSolver, TheDefaultCourseHasSeveralLocalOptima) {
+  const Course c = bundledCourse("default");
+  SqpSolver sqp(tight());
+  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, astarGuess(c), sqp, 1000);
+  ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
+  MultipleShootingProblem p(c, OcpOptions{});
+  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
+  auto fromMoved = [&](double by, double f) {
+    PrimalDual m = a.result.solution;
+    for (int i = 0; i < m.z.size(); ++i) m.z[i] += by * std::sin(f * i);
+    SqpSolver s(tight());
+    const SolveResult r = s.solveOcp(p, m, SolveRequest{1000, true});
+    EXPECT_EQ(r.status, SolveStatus::kSuccess) << r.solver_status;
+    return r;
+  };
+  EXPECT_NEAR(fromMoved(0.01, 1.7).objective, a.result.objective, 1e-6 * a.result.objective);
+
+  SolveResult lowest = a.result;
+  for (double by : {0.08, 0.09, 0.1})
+    for (double f : {0.36, 0.37, 0.38})
+      if (SolveResult r = fromMoved(by, f); r.objective < lowest.objective) lowest = std::move(r);
+  IpoptSolver ipopt = tightIpopt();
+  const OpenLoopSolution from_astar = solveOpenLoop(c, OcpOptions{}, astarGuess(c), ipopt, 1000);
+  ASSERT_TRUE(from_astar.result.converged()) << from_astar.result.solver_status;
+  EXPECT_LT(lowest.objective, from_astar.result.objective * (1 - 1e-3));
+  EXPECT_TRUE(checkSolution(c, p.unpack(lowest.solution.z), c.vehicle.params, 0.0).ok());
+  IpoptSolver again = tightIpopt();
+  const SolveResult accepted = again.solveOcp(p, lowest.solution, SolveRequest{1000, true});
+  ASSERT_TRUE(accepted.converged()) << accepted.solver_status;
+  EXPECT_NEAR(accepted.objective, lowest.objective, 1e-6 * lowest.objective);
+  EXPECT_LT(accepted.iterations, 10);
+}
+
 // The default course due in 2.5 s (timed for full thrust): linearised at the A* guess's hover,
 // its rows cannot all hold together and the first QPs have no solution. In elastic mode SQP
 // converges from there, to a plan that holds when re-simulated; without it, it fails.
