@@ -149,6 +149,7 @@ json runOne(const VerifyArgs& a, int index, std::pair<int, int> range) {
                      {"step_max_s", percentile(st, 1.0)},
                      {"feedback_p99_s", percentile(fb, 0.99)},
                      {"fallbacks", r.fallbacks},
+                     {"cold_restarts", r.cold_restarts},
                      {"deadline_misses", r.deadline_misses},
                      {"presolve_s", r.presolve_s},
                      {"riccati_threads", riccatiThreadsJson(a.control)}};

@@ -17,7 +17,7 @@ void printSummary(const std::vector<json>& lines) {
   int unsafe = 0, unsafe_fallback = 0;  // box exits or collisions; of them under the fallback
   std::map<std::string, int> reasons;
   std::vector<double> totals, p99s;
-  int fallbacks = 0, misses = 0, steps = 0;
+  int fallbacks = 0, restarts = 0, misses = 0, steps = 0;
   for (const auto& l : lines) {
     if (l.value("crashed", false)) ++crashed;
     if (!l.value("feasible", false)) {
@@ -41,6 +41,7 @@ void printSummary(const std::vector<json>& lines) {
       if (c.contains("total_s")) totals.push_back(c["total_s"].get<double>());
       if (c.contains("step_p99_s")) p99s.push_back(c["step_p99_s"].get<double>());
       fallbacks += c.value("fallbacks", 0);
+      restarts += c.value("cold_restarts", 0);
       misses += c.value("deadline_misses", 0);
       steps += c.value("steps", 0);
     }
@@ -66,10 +67,11 @@ void printSummary(const std::vector<json>& lines) {
   if (!totals.empty())
     std::printf(
         "compute  per course min %.2f, median %.2f, p90 %.2f, max %.2f s; per-step p99 "
-        "median %.0f ms, max %.0f ms; fallbacks %d; deadline misses %d of %d steps\n",
+        "median %.0f ms, max %.0f ms; fallbacks %d; cold restarts %d; deadline misses %d of %d "
+        "steps\n",
         percentile(totals, 0), percentile(totals, 0.5), percentile(totals, 0.9),
         percentile(totals, 1), 1e3 * percentile(p99s, 0.5), 1e3 * percentile(p99s, 1), fallbacks,
-        misses, steps);
+        restarts, misses, steps);
 }
 
 // Hand-edited or foreign files are bad input, not an internal error.
