@@ -231,9 +231,13 @@ import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 lines[0]["success"] = False
 lines[0]["failures"] = ["target window missed at t = 8.00 s"]
+assert all(isinstance(l["compute"]["cold_restarts"], int) for l in lines), "FAIL: no cold_restarts"
+lines[0]["compute"]["cold_restarts"] = 2
+lines[1]["compute"]["cold_restarts"] = 1
 open(sys.argv[2], "w").write("".join(json.dumps(l) + "\n" for l in lines))
 PY
 expect 1 "success  $((n0 - 1)) / $n0 feasible" -- "$Q" verify --merge "$tmp/failed.jsonl"
+expect 1 "fallbacks 0; cold restarts 3;" -- "$Q" verify --merge "$tmp/failed.jsonl"
 # Limits (configurable): course size, obstacle count, grid cells, wall-clock time per command and
 # per verify run; a time limit ends the command with exit 1, a message and no output file.
 expect 2 "4 obstacles exceed the limit of 3" -- "$Q" check "$C/default.json" --max-obstacles 3
