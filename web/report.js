@@ -237,8 +237,12 @@
       { type: 'scatter', mode: 'markers', x: fb, y: fby, name: 'fallback',
         marker: { color: '#d62728', size: 9, symbol: 'x' } }],
     { yaxis: LOG_AXIS('s'), xaxis: { title: { text: 't [s]' } } });
-    plot('iterations', 'time', 'Interior-point iterations per control step', [
-      { type: 'bar', x: s.t, y: s.iterations, name: 'iterations', customdata: s.status,
+    // Steps whose warm start was given up and solved cold (steps.csv's cold_restart) in orange.
+    const restarted = s.t.map((t, k) => Boolean(s.cold_restart && s.cold_restart[k]));
+    plot('iterations', 'time', 'Interior-point iterations per control step (orange: cold restart)', [
+      { type: 'bar', x: s.t, y: s.iterations, name: 'iterations',
+        marker: { color: restarted.map((r) => (r ? '#ff7f0e' : '#1f77b4')) },
+        customdata: s.status.map((st, k) => st + (restarted[k] ? ', cold restart' : '')),
         hovertemplate: 't = %{x:.2f} s: %{y} iterations (%{customdata})' }],
     { xaxis: { title: { text: 't [s]' } } });
   }
@@ -261,6 +265,9 @@
       ['step median / p99 / max', [comp.step_median_s, comp.step_p99_s, comp.step_max_s]
         .map((v) => fmt(v === undefined ? null : v * 1e3, 3)).join(' / '), 'ms'],
       ['fallbacks', comp.fallbacks, '']];
+    if (comp.cold_restarts !== undefined) {  // (not in summaries from before the key)
+      rows.push(['cold restarts (warm start given up)', comp.cold_restarts, '']);
+    }
     if (comp.presolve_status) {  // --presolve (null without one): before t = 0, in the total
       rows.push(['presolve before t = 0 (' + comp.presolve_iterations + ' iterations, ' +
         comp.presolve_status + '; in the total)', comp.presolve_s * 1e3, 'ms']);

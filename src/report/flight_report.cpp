@@ -166,6 +166,8 @@ json flightReportData(const FlightLogs& logs) {
        {"t", "u1", "u2", "u3", "u4", "iterations", "solve_time_s", "step_time_s", "fallback"})
     steps[col] = numbers(logs.steps.numbers(col));
   steps["status"] = logs.steps.text("status");
+  if (logs.steps.has("cold_restart"))  // (not in logs from before the column)
+    steps["cold_restart"] = numbers(logs.steps.numbers("cold_restart"));
   json params = json::array();
   for (int i = 0; i < kNtheta; ++i) {
     const std::string n(kParamNames[i]);

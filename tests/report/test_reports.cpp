@@ -125,6 +125,20 @@ TEST_F(FlightReportTest, DataCarriesGeometryAndIndependentClearances) {
   EXPECT_DOUBLE_EQ(d["steps"]["params"][0]["sd"][0].get<double>(), 0.1);
 }
 
+// The steps whose warm start was given up are passed to the page when the log marks them; a log
+// from before the column still reads.
+TEST_F(FlightReportTest, DataCarriesTheColdRestartsWhenTheLogHasThem) {
+  EXPECT_FALSE(flightReportData(readFlightLogs(dir_))["steps"].contains("cold_restart"));
+  std::string steps = "t,u1,u2,u3,u4,status,iterations,solve_time_s,step_time_s,fallback";
+  for (const auto& n : kParamNames) steps += ",th_" + std::string(n);
+  steps += ",cold_restart\n0,0.5,0.5,0.5,0.5,solved,12,0.02,0.021,0";
+  for (int i = 0; i < kNtheta; ++i) steps += "," + formatNumber(course_.vehicle.params[i]);
+  writeFileAtomic(dir_ + "/steps.csv", steps + ",1\n");
+  const json d = flightReportData(readFlightLogs(dir_));
+  ASSERT_EQ(d["steps"]["cold_restart"].size(), 1u);
+  EXPECT_DOUBLE_EQ(d["steps"]["cold_restart"][0].get<double>(), 1.0);
+}
+
 TEST_F(FlightReportTest, OverviewIsOneSvgWithEveryObstacle) {
   const std::string svg = overviewSvg(readFlightLogs(dir_));
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
