@@ -239,7 +239,8 @@
     { yaxis: LOG_AXIS('s'), xaxis: { title: { text: 't [s]' } } });
     // Steps whose warm start was given up and solved cold (steps.csv's cold_restart) in orange.
     const restarted = s.t.map((t, k) => Boolean(s.cold_restart && s.cold_restart[k]));
-    plot('iterations', 'time', 'Interior-point iterations per control step (orange: cold restart)', [
+    plot('iterations', 'time',
+      'Interior-point iterations per control step (orange: cold restart)', [
       { type: 'bar', x: s.t, y: s.iterations, name: 'iterations',
         marker: { color: restarted.map((r) => (r ? '#ff7f0e' : '#1f77b4')) },
         customdata: s.status.map((st, k) => st + (restarted[k] ? ', cold restart' : '')),
