@@ -80,6 +80,16 @@ expect 0 "solve    success" -- "$Q" solve "$C/rotated.json" --solver sqp --out "
 expect 0 "(after the EKF update: rti_theta=updated)" -- "$Q" fly "$C/default.json" --solver rti --perturb 0.2 --seed 2 --no-report --out "$tmp/rti"
 grep -q "steps after the first solved by the interior point 0$" "$tmp/out" || { echo "FAIL: fly does not count RTI's steps by the interior point"; fail=1; }
 head -1 "$tmp/rti/steps.csv" | grep -q ',deadline_miss,prepare_s,feedback_s,qp_iterations,nis,measurement_rejected,dropped,outlier,input_source,reseeded,th_rotor1,th_rotor2,th_rotor3,th_rotor4,th_wind_n,th_wind_e,th_wind_d,sd_rotor1,sd_rotor2,sd_rotor3,sd_rotor4,sd_wind_n,sd_wind_e,sd_wind_d,fault_detected,cold_restart$' || { echo "FAIL: steps.csv has no RTI phase and condition columns"; fail=1; }
+# A step whose warm start was given up (the default course's seed 5, step 1: x̂ departs from the
+# plan after the EKF's first update) is printed, counted and marked in steps.csv.
+expect 0 "cold restarts 1$" -- "$Q" fly "$C/default.json" --perturb 0.2 --seed 5 --no-report --out "$tmp/cold"
+python3 - "$tmp/cold" <<'PY' || fail=1
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/steps.csv")))
+marked = [k for k, r in enumerate(rows) if r["cold_restart"] == "1"]
+count = json.load(open(sys.argv[1] + "/summary.json"))["compute"]["cold_restarts"]
+assert marked == [1] and count == 1, f"FAIL: cold restarts at {marked}, counted {count}"
+PY
 # The operating conditions estimated (model.md version 2): a weak rotor is flown and named.
 expect 2 "--estimate" -- "$Q" fly "$C/default.json" --estimate gusts --out "$tmp/bad_estimate"
 [ ! -e "$tmp/bad_estimate" ] || { echo "FAIL: a bad --estimate created its output directory"; fail=1; }
