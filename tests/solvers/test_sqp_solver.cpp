@@ -95,15 +95,18 @@ INSTANTIATE_TEST_SUITE_P(Courses, SqpAsIpopt, ::testing::Values("flyover", "narr
 
 // Where they do not (the default course: 4.8916 against IPOPT's 4.8604), SQP's point is a
 // local optimum in its own right: IPOPT warm started there (primal and dual) stays there.
-TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
-  const Course c = bundledCourse("default");
+// SQP at 1e-8 from the A* guess over the whole horizon.
+OpenLoopSolution tightSqpFromAstar(const Course& c) {
   SqpSolver sqp(tight());
-  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, astarGuess(c), sqp, 1000);
+  return solveOpenLoop(c, OcpOptions{}, astarGuess(c), sqp, 1000);
+}
+
+TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
+  DefaultCourse d;
+  const OpenLoopSolution a = tightSqpFromAstar(d.c);
   ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
   IpoptSolver ipopt = tightIpopt();
-  const SolveResult b = ipopt.solveOcp(p, a.result.solution, SolveRequest{1000, true});
+  const SolveResult b = ipopt.solveOcp(d.p, a.result.solution, SolveRequest{1000, true});
   ASSERT_TRUE(b.converged()) << b.solver_status;
   EXPECT_NEAR(a.result.objective, b.objective, 1e-6 * std::abs(a.result.objective));
   EXPECT_LT(b.iterations, 10);
@@ -116,17 +119,15 @@ TEST(SqpSolver, ADifferentOptimumIsOneIpoptAcceptsToo) {
 // here, the others back at 4.8916: which one is chaotic in the start), below IPOPT's 4.8604,
 // a point IPOPT accepts too (docs/ocp.md, "SQP at tight tolerances").
 TEST(SqpSolver, TheDefaultCourseHasSeveralLocalOptima) {
-  const Course c = bundledCourse("default");
-  SqpSolver sqp(tight());
-  const OpenLoopSolution a = solveOpenLoop(c, OcpOptions{}, astarGuess(c), sqp, 1000);
+  DefaultCourse d;
+  const Course& c = d.c;
+  const OpenLoopSolution a = tightSqpFromAstar(c);
   ASSERT_EQ(a.result.status, SolveStatus::kSuccess) << a.result.solver_status;
-  MultipleShootingProblem p(c, OcpOptions{});
-  p.configure(c.timing.totalSteps(), 0.0, c.start.state(), c.vehicle.params);
   auto fromMoved = [&](double by, double f) {
     PrimalDual m = a.result.solution;
     for (int i = 0; i < m.z.size(); ++i) m.z[i] += by * std::sin(f * i);
     SqpSolver s(tight());
-    const SolveResult r = s.solveOcp(p, m, SolveRequest{1000, true});
+    const SolveResult r = s.solveOcp(d.p, m, SolveRequest{1000, true});
     EXPECT_EQ(r.status, SolveStatus::kSuccess) << r.solver_status;
     return r;
   };
@@ -140,9 +141,8 @@ TEST(SqpSolver, TheDefaultCourseHasSeveralLocalOptima) {
   const OpenLoopSolution from_astar = solveOpenLoop(c, OcpOptions{}, astarGuess(c), ipopt, 1000);
   ASSERT_TRUE(from_astar.result.converged()) << from_astar.result.solver_status;
   EXPECT_LT(lowest.objective, from_astar.result.objective * (1 - 1e-3));
-  EXPECT_TRUE(checkSolution(c, p.unpack(lowest.solution.z), c.vehicle.params, 0.0).ok());
-  IpoptSolver again = tightIpopt();
-  const SolveResult accepted = again.solveOcp(p, lowest.solution, SolveRequest{1000, true});
+  EXPECT_TRUE(checkSolution(c, d.p.unpack(lowest.solution.z), c.vehicle.params, 0.0).ok());
+  const SolveResult accepted = ipopt.solveOcp(d.p, lowest.solution, SolveRequest{1000, true});
   ASSERT_TRUE(accepted.converged()) << accepted.solver_status;
   EXPECT_NEAR(accepted.objective, lowest.objective, 1e-6 * lowest.objective);
   EXPECT_LT(accepted.iterations, 10);
