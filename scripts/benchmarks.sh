@@ -10,6 +10,8 @@ echo "== Closed loop, the four solvers side by side (bench/bench_closed_loop.sh,
 SOLVERS="riccati ipopt sqp rti" "$src/bench/bench_closed_loop.sh" "$build/quadnav" 1 2 3 4 5
 echo "== Open loop, every solver at default and tight tolerances"
 "$src/bench/bench_open_loop.sh" "$build/quadnav"
+echo "== Which optimum each solver reaches on 100 random courses, and the default tolerances' gap"
+"$src/bench/bench_optima.sh" "$build/quadnav" 100
 echo "== Time per iteration and cold solves, both solvers"
 taskset -c 1 "$build/bench/bench_ocp" --benchmark_filter='SolverIteration|ColdSolve' "${agg[@]}"
 echo "== One RTI step (preparation and feedback) at t = 0 on default and maze"
