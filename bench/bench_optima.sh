@@ -61,18 +61,20 @@ for sv in solvers:
     solved = sum(ok(r) for r in tight)
     same = lower = higher = lowest = 0
     for s in seeds:
-        r, ip = res[s, sv, "1e-8"], res[s, "ipopt", "1e-8"]
+        r, ip = res[s, sv, "1e-8"], res.get((s, "ipopt", "1e-8"))
         objs = [res[s, v, "1e-8"][1] for v in solvers if ok(res[s, v, "1e-8"])]
         if not ok(r):
             continue
         if rel(r[1], min(objs)) <= 1e-4:
             lowest += 1
-        if "ipopt" in solvers and ok(ip):
+        if ip is not None and ok(ip):
             d = rel(r[1], ip[1])
             same += abs(d) <= 1e-4
             lower += d < -1e-4
             higher += d > 1e-4
     times = [r[3] for r in tight]
+    if "ipopt" not in solvers or sv == "ipopt":  # no reference to compare with
+        same = lower = higher = "-"
     print(f"{sv:<8} {solved:>6} {same:>6} {lower:>5} {higher:>6} {lowest:>6}"
           f" {statistics.median(times):>10.3f} {sum(times):>7.2f}"
           f" {statistics.median(r[2] for r in tight):>8.0f}")
