@@ -18,7 +18,7 @@ tight() {  # the solver's own option flag for each termination tolerance
   [ "$flag" = --sqp ] || printf -- '%s acceptable_iter=0 ' "$flag"
 }
 for s in $(seq 1 "$runs"); do
-  "$Q" generate --seed "$s" --out "$tmp/c.json" >/dev/null
+  "$Q" generate --seed "$s" --out "$tmp/c.json" >/dev/null 2>&1 || continue  # no A* path: skipped
   for sv in $solvers; do
     for tol in default 1e-8; do
       opts=""
