@@ -48,7 +48,7 @@ seeds = sorted({k[0] for k in res})
 ok = lambda r: r[0] in ("success", "acceptable") and math.isfinite(r[1])
 rel = lambda a, b: (a - b) / abs(b)
 q90 = lambda v: sorted(v)[math.ceil(0.9 * len(v)) - 1]  # nearest rank
-print(f"{len(seeds)} random courses (generate --seed 1-{len(seeds)}); at 1e-8:")
+print(f"{len(seeds)} random courses (generate --seed {seeds[0]}-{seeds[-1]}); at 1e-8:")
 print(f"{'solver':<8} {'solved':>6} {'=IPOPT':>6} {'lower':>5} {'higher':>6} {'lowest':>6}"
       f" {'time_s med':>10} {'total':>7} {'iter med':>8}")
 differ = []
