@@ -10,11 +10,8 @@ cd "$(dirname "$0")/.."
 solvers=${SOLVERS:-riccati ipopt sqp}
 variants=${IPOPT_VARIANTS:-}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-tight() {  # the solver's own option flag for each termination tolerance
-  local flag=$1
-  for k in tol constr_viol_tol dual_inf_tol compl_inf_tol; do printf -- '%s %s=1e-8 ' "$flag" "$k"; done
-  [ "$flag" = --sqp ] || printf -- '%s acceptable_iter=0 ' "$flag"
-}
+# shellcheck source=bench/tight_options.sh
+source bench/tight_options.sh  # (from the repository root, above)
 run() {  # run COURSE SOLVER LABEL TOL [extra options]: one solve, one row
   local c=$1 sv=$2 label=$3 tol=$4; shift 4
   local opts=""

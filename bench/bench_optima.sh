@@ -12,11 +12,8 @@ Q=$(realpath "${1:-build/quadnav}")
 runs=${2:-100}
 solvers=${SOLVERS:-ipopt riccati sqp}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-tight() {  # the solver's own option flag for each termination tolerance
-  local flag=$1
-  for k in tol constr_viol_tol dual_inf_tol compl_inf_tol; do printf -- '%s %s=1e-8 ' "$flag" "$k"; done
-  [ "$flag" = --sqp ] || printf -- '%s acceptable_iter=0 ' "$flag"
-}
+# shellcheck source=tight_options.sh
+source "$(cd "$(dirname "$0")" && pwd)/tight_options.sh"
 for s in $(seq 1 "$runs"); do
   "$Q" generate --seed "$s" --out "$tmp/c.json" >/dev/null 2>&1 || continue  # no A* path: skipped
   for sv in $solvers; do

@@ -129,11 +129,10 @@ TEST_F(FlightReportTest, DataCarriesGeometryAndIndependentClearances) {
 // from before the column still reads.
 TEST_F(FlightReportTest, DataCarriesTheColdRestartsWhenTheLogHasThem) {
   EXPECT_FALSE(flightReportData(readFlightLogs(dir_))["steps"].contains("cold_restart"));
-  std::string steps = "t,u1,u2,u3,u4,status,iterations,solve_time_s,step_time_s,fallback";
-  for (const auto& n : kParamNames) steps += ",th_" + std::string(n);
-  steps += ",cold_restart\n0,0.5,0.5,0.5,0.5,solved,12,0.02,0.021,0";
-  for (int i = 0; i < kNtheta; ++i) steps += "," + formatNumber(course_.vehicle.params[i]);
-  writeFileAtomic(dir_ + "/steps.csv", steps + ",1\n");
+  // The fixture's log (a header and one step) with the column appended.
+  std::string steps = readFileText(dir_ + "/steps.csv");
+  steps.insert(steps.find('\n'), ",cold_restart");
+  writeFileAtomic(dir_ + "/steps.csv", steps.insert(steps.size() - 1, ",1"));
   const json d = flightReportData(readFlightLogs(dir_));
   ASSERT_EQ(d["steps"]["cold_restart"].size(), 1u);
   EXPECT_DOUBLE_EQ(d["steps"]["cold_restart"][0].get<double>(), 1.0);
