@@ -93,6 +93,29 @@ void BM_Rk4Derivatives(benchmark::State& state) {
 }
 BENCHMARK(BM_Rk4Derivatives)->Apply(stats)->Unit(benchmark::kMicrosecond);
 
+// The same for kLanes stages at once (Lanes), the solvers' evaluation; the time is per stage.
+void BM_Rk4DerivativesLanes(benchmark::State& state) {
+  const Point p;
+  const Params th = nominalParams();
+  StateT<Lanes> x, lambda;
+  InputT<Lanes> u;
+  for (int i = 0; i < kNx; ++i)
+    x[i] = Lanes([&](auto l) { return p.x[i] * (1.0 + 0.01 * l); }),
+    lambda[i] = Lanes([&](auto l) { return p.lambda[i] * (1.0 - 0.01 * l); });
+  for (int i = 0; i < kNu; ++i) u[i] = Lanes(p.u[i]);
+  StateJacobianT<Lanes> J;
+  NonlinearHessianT<Lanes> H;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(discreteStepDerivatives(x, u, th, 0.1, lambda, J, H));
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kLanes);
+  state.counters["us_per_stage"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kLanes,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Rk4DerivativesLanes)->Apply(stats)->Unit(benchmark::kMicrosecond);
+
 // One EKF cycle (update with a measurement, predict): arg 0 the default 21-state filter, 1 with
 // the rotors' effectiveness and the wind estimated too (--estimate rotors,wind).
 void BM_EkfCycle(benchmark::State& state) {

@@ -83,17 +83,57 @@ State StageOcp::dynamics(const StageVector& w) const {
   return discreteStep<double, double>(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_);
 }
 
-State StageOcp::dynamicsDerivatives(const StageVector& w, const State& lambda, DynamicsJacobian& J,
-                                    StageMatrix& H) const {
-  StateJacobian Jxu;
-  NonlinearHessian Hn;
-  const State F =
-      discreteStepDerivatives(w.head<kNx>(), w.segment<kNu>(kU), theta_, dt_, lambda, Jxu, Hn);
-  J.leftCols<kNx + kNu>() = Jxu;
-  J.col(kSlack).setZero();
-  for (int a = 0; a < kNonlinearVars; ++a)
-    for (int b = 0; b < kNonlinearVars; ++b) H(kNonlinearIndex[a], kNonlinearIndex[b]) += Hn(a, b);
-  return F;
+namespace {
+// Stage l's x and u in lane l, l < n; the lanes past n repeat stage n − 1 (every lane computes
+// something finite and harmless).
+void gather(int n, const StageVector* const w[], StateT<Lanes>& x, InputT<Lanes>& u) {
+  auto lane = [n](int l) { return std::min(l, n - 1); };
+  for (int i = 0; i < kNx; ++i) x[i] = Lanes([&](int l) { return (*w[lane(l)])[i]; });
+  for (int i = 0; i < kNu; ++i) u[i] = Lanes([&](int l) { return (*w[lane(l)])[kU + i]; });
+}
+}  // namespace
+
+void StageOcp::dynamics(int n, const StageVector* const w[], State* const F[]) const {
+  StateT<Lanes> x;
+  InputT<Lanes> u;
+  gather(n, w, x, u);
+  const StateT<Lanes> Fl = discreteStep<Lanes, double>(x, u, theta_, dt_);
+  alignas(64) double f[kNx][kLanes];
+  for (int i = 0; i < kNx; ++i) Fl[i].copy_to(f[i], std::experimental::vector_aligned);
+  for (int l = 0; l < n; ++l)
+    for (int i = 0; i < kNx; ++i) (*F[l])[i] = f[i][l];
+}
+
+void StageOcp::dynamicsDerivatives(int n, const StageVector* const w[], const State* const lambda[],
+                                   State* const F[], DynamicsJacobian* const J[],
+                                   StageMatrix* const H[]) const {
+  StateT<Lanes> x, lam;
+  InputT<Lanes> u;
+  gather(n, w, x, u);
+  for (int i = 0; i < kNx; ++i)
+    lam[i] = Lanes([&](int l) { return (*lambda[std::min(l, n - 1)])[i]; });
+  StateJacobianT<Lanes> Jl;
+  NonlinearHessianT<Lanes> Hl;
+  const StateT<Lanes> Fl = discreteStepDerivatives(x, u, theta_, dt_, lam, Jl, Hl);
+  // Out lane by lane, through buffers in lane-minor order.
+  alignas(64) double f[kNx][kLanes], jac[kNx * (kNx + kNu)][kLanes],
+      hes[kNonlinearVars * kNonlinearVars][kLanes];
+  for (int i = 0; i < kNx; ++i) Fl[i].copy_to(f[i], std::experimental::vector_aligned);
+  for (int i = 0; i < Jl.size(); ++i)
+    Jl.data()[i].copy_to(jac[i], std::experimental::vector_aligned);
+  for (int i = 0; i < Hl.size(); ++i)
+    Hl.data()[i].copy_to(hes[i], std::experimental::vector_aligned);
+  for (int l = 0; l < n; ++l) {
+    for (int i = 0; i < kNx; ++i) (*F[l])[i] = f[i][l];
+    DynamicsJacobian& Jk = *J[l];
+    for (int c = 0; c < kNx + kNu; ++c)
+      for (int r = 0; r < kNx; ++r) Jk(r, c) = jac[c * kNx + r][l];
+    Jk.col(kSlack).setZero();
+    StageMatrix& Hk = *H[l];
+    for (int b = 0; b < kNonlinearVars; ++b)
+      for (int a = 0; a < kNonlinearVars; ++a)
+        Hk(kNonlinearIndex[a], kNonlinearIndex[b]) += hes[b * kNonlinearVars + a][l];
+  }
 }
 
 State StageOcp::dynamicsJacobian(const StageVector& w, DynamicsJacobian& J) const {

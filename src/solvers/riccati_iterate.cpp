@@ -80,31 +80,49 @@ void Iterate::reserve(int N, int rows) {
 
 bool Iterate::evaluate(const StageOcp& ocp, HessianApproximation hessian) {
   const int N = N_;
-  eachStage([&](int k) {
-    Stage& s = st_[k];
-    ocp.costDerivatives(k, s.w, s.grad, s.hdiag);
-    s.Hl.setZero();
-    s.Hl.diagonal() = s.hdiag;
-    bool finite = true;
-    if (k < N) {
-      s.F = hessian == HessianApproximation::kExact
-                ? ocp.dynamicsDerivatives(s.w, st_[k + 1].lambda, s.J, s.Hl)
-                : ocp.dynamicsJacobian(s.w, s.J);
-      finite = allFinite(s.F.data(), kNx) && allFinite(s.J.data(), s.J.size());
+  const bool exact = hessian == HessianApproximation::kExact;
+  // By groups of kLanes stages: the exact dynamics derivatives of a group in one SIMD pass.
+  eachGroup([&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k) {
+      Stage& s = st_[k];
+      ocp.costDerivatives(k, s.w, s.grad, s.hdiag);
+      s.Hl.setZero();
+      s.Hl.diagonal() = s.hdiag;
     }
-    if (s.m > 0) {
-      const int n = static_cast<int>(s.kept.size());
-      if (hessian == HessianApproximation::kExact) {
-        Eigen::Matrix3d Hp;
-        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n, s.y.data(), &Hp);
-        s.Hl.topLeftCorner<3, 3>() += Hp;
-      } else {
-        ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n);
+    if (exact && k0 < N) {
+      const int n = std::min(k1, N) - k0;
+      const StageVector* w[kLanes];
+      const State* lambda[kLanes];
+      State* F[kLanes];
+      DynamicsJacobian* J[kLanes];
+      StageMatrix* H[kLanes];
+      for (int l = 0; l < n; ++l) {
+        Stage& s = st_[k0 + l];
+        w[l] = &s.w, lambda[l] = &st_[k0 + l + 1].lambda, F[l] = &s.F, J[l] = &s.J, H[l] = &s.Hl;
       }
-      finite = finite && allFinite(s.c.data(), s.m) && allFinite(s.C.data(), s.m * kNw);
-      if (reset_ && finite) resetSlacks(s, s.c, s.s);
+      ocp.dynamicsDerivatives(n, w, lambda, F, J, H);
     }
-    s.finite = finite && allFinite(s.grad.data(), kNw) && allFinite(s.Hl.data(), s.Hl.size());
+    for (int k = k0; k < k1; ++k) {
+      Stage& s = st_[k];
+      bool finite = true;
+      if (k < N) {
+        if (!exact) s.F = ocp.dynamicsJacobian(s.w, s.J);
+        finite = allFinite(s.F.data(), kNx) && allFinite(s.J.data(), s.J.size());
+      }
+      if (s.m > 0) {
+        const int n = static_cast<int>(s.kept.size());
+        if (exact) {
+          Eigen::Matrix3d Hp;
+          ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n, s.y.data(), &Hp);
+          s.Hl.topLeftCorner<3, 3>() += Hp;
+        } else {
+          ocp.rowJacobian(k, s.w, s.c.data(), s.C, s.kept.data(), n);
+        }
+        finite = finite && allFinite(s.c.data(), s.m) && allFinite(s.C.data(), s.m * kNw);
+        if (reset_ && finite) resetSlacks(s, s.c, s.s);
+      }
+      s.finite = finite && allFinite(s.grad.data(), kNw) && allFinite(s.Hl.data(), s.Hl.size());
+    }
   });
   bool finite = true;
   for (int k = 0; k <= N; ++k) finite = finite && st_[k].finite;
@@ -419,22 +437,33 @@ bool Iterate::trial(const StageOcp& ocp, double alpha, double mu,
       if (s.fixed[i]) s.w_t[i] = s.w[i];
     s.s_t.head(s.m) = s.s.head(s.m) + alpha * s.ds.head(s.m);
   });
-  // Each stage's terms, then their sums in stage order (the same for any thread count).
-  eachStage([&](int k) {
-    Stage& s = st_[k];
-    if (s.m > 0) {
-      ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
-      if (reset_ && allFinite(s.c_t.data(), s.m)) resetSlacks(s, s.c_t, s.s_t);
-      s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
-    }
-    s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
-    if (k < N) {
-      s.defect_t = ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>();
-      s.part.sum[1] = s.defect_t.lpNorm<1>();
+  // Each stage's terms, then their sums in stage order (the same for any thread count); the
+  // dynamics by groups of stages (as evaluate() has them), then each stage's defect.
+  eachGroup([&](int k0, int k1) {
+    if (k0 < N) trialDynamics(ocp, k0, std::min(k1, N));
+    for (int k = k0; k < k1; ++k) {
+      Stage& s = st_[k];
+      if (s.m > 0) {
+        ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
+        if (reset_ && allFinite(s.c_t.data(), s.m)) resetSlacks(s, s.c_t, s.s_t);
+        s.part.sum[2] = (s.c_t.head(s.m) - s.s_t.head(s.m)).lpNorm<1>();
+      }
+      s.part.sum[0] = ocp.cost(k, s.w_t) + barrierTerm(s, s.w_t, s.s_t, mu);
+      if (k < N) {
+        s.defect_t -= st_[k + 1].w_t.head<kNx>();
+        s.part.sum[1] = s.defect_t.lpNorm<1>();
+      }
     }
   });
   sumMeasures(theta, phi);
   return std::isfinite(theta) && std::isfinite(phi);
+}
+
+void Iterate::trialDynamics(const StageOcp& ocp, int k0, int k1) {
+  const StageVector* w[kLanes];
+  State* F[kLanes];
+  for (int k = k0; k < k1; ++k) w[k - k0] = &st_[k].w_t, F[k - k0] = &st_[k].defect_t;
+  ocp.dynamics(k1 - k0, w, F);
 }
 
 void Iterate::correct(double alpha, bool first, std::vector<RiccatiStage>& kkt) {

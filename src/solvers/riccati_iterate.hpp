@@ -190,6 +190,20 @@ class Iterate {
       for (int k = 0; k <= N_; ++k) f(k);
     }
   }
+  // f(k0, k1) for the groups [k0, k1) of kLanes stages (the last one shorter), on the pool's
+  // threads when there is one.
+  template <class F>
+  void eachGroup(F&& f) const {
+    const int groups = (N_ + kLanes) / kLanes;
+    auto group = [&](int g) { f(g * kLanes, std::min((g + 1) * kLanes, N_ + 1)); };
+    if (pool_) {
+      pool_->forEach(groups, group);
+    } else {
+      for (int g = 0; g < groups; ++g) group(g);
+    }
+  }
+  // defect_t of stages [k0, k1) (at most kLanes) set to F(w_t), in one SIMD pass.
+  void trialDynamics(const StageOcp& ocp, int k0, int k1);
   // θ and φ from the stages' shares of measures() or trial().
   void sumMeasures(double& theta, double& phi) const;
   // Stage k's rows at its w, and their slacks from them pushed `push` inside their bounds.

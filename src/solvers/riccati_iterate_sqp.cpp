@@ -118,10 +118,14 @@ bool Iterate::merit(const StageOcp& ocp, double alpha, const std::vector<QpStage
       if (s.has_hi[i]) s.w_t[i] = std::min(s.w_t[i], s.hi[i]);
     }
   }
+  for (int k0 = 0; k0 < N_; k0 += kLanes) trialDynamics(ocp, k0, std::min(k0 + kLanes, N_));
   for (int k = 0; k <= N_; ++k) {
     Stage& s = st_[k];
     f += ocp.cost(k, s.w_t);
-    if (k < N_) theta += (ocp.dynamics(s.w_t) - st_[k + 1].w_t.head<kNx>()).lpNorm<1>();
+    if (k < N_) {
+      s.defect_t -= st_[k + 1].w_t.head<kNx>();
+      theta += s.defect_t.lpNorm<1>();
+    }
     if (s.m > 0) {
       ocp.rowValues(k, s.w_t, s.c_t.data(), s.kept.data(), static_cast<int>(s.kept.size()));
       theta += rowViolation(s, s.c_t);

@@ -190,8 +190,8 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
     const State F = discreteStepDerivatives(x, u, th, 0.1, lambda, J, H);
     const State Fref = discreteStepJacobian(x, u, th, 0.1, Jref);
     discreteStepLagrangianHessian(x, u, th, 0.1, lambda, Href);
-    // The value is the plain double step's, bit for bit (the line search's trial points use
-    // that one); the AD value may differ in the last bits.
+    // The value is the plain double step's, bit for bit; the AD value may differ in the last
+    // bits.
     EXPECT_EQ(F, (discreteStep<double, double>(x, u, th, 0.1)));
     EXPECT_LT((F - Fref).cwiseAbs().maxCoeff(), 1e-14 * (1.0 + Fref.cwiseAbs().maxCoeff()));
     EXPECT_LT((J - Jref).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + Jref.cwiseAbs().maxCoeff()));
@@ -202,6 +202,59 @@ TEST(Dynamics, OnePassDerivativesEqualTheWholeStepReference) {
     // And J against finite differences of the step itself (the hand-written model Jacobian).
     const Eigen::MatrixXd Jfd = stepJacobianByDifferences(x, u, th);
     EXPECT_LT((J - Jfd).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + Jfd.cwiseAbs().maxCoeff()));
+  }
+}
+
+// The derivatives of kLanes stages at once (what the solvers evaluate): each lane equal to the
+// one-stage pass on doubles up to the last bits of sin and cos; its value the Lanes step's bit
+// for bit (the line search's trial points use that one); and each lane's results independent of
+// the other lanes', bit for bit, so that stages may be grouped in any way (threads).
+TEST(Dynamics, LanesDerivativesAreTheOneStagePassLaneByLane) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<> U(-1, 1);
+  Params th = nominalParams();
+  for (int i = 0; i < kNphysical - 1; ++i) th[i] *= 1.0 + 0.3 * U(rng);
+  State xs[2 * kLanes], lambdas[2 * kLanes];
+  Input us[2 * kLanes];
+  for (int l = 0; l < 2 * kLanes; ++l) {
+    randomPoint(rng, xs[l], us[l]);
+    for (int i = 0; i < kNx; ++i) lambdas[l][i] = 10.0 * U(rng);
+  }
+  // Lane l of a batch holds point pick(l).
+  auto batch = [&](auto pick, StateJacobianT<Lanes>& J, NonlinearHessianT<Lanes>& H) {
+    StateT<Lanes> x, lambda;
+    InputT<Lanes> u;
+    for (int i = 0; i < kNx; ++i) {
+      x[i] = Lanes([&](int l) { return xs[pick(l)][i]; });
+      lambda[i] = Lanes([&](int l) { return lambdas[pick(l)][i]; });
+    }
+    for (int i = 0; i < kNu; ++i) u[i] = Lanes([&](int l) { return us[pick(l)][i]; });
+    const StateT<Lanes> F = discreteStepDerivatives(x, u, th, 0.1, lambda, J, H);
+    const StateT<Lanes> Fstep = discreteStep<Lanes, double>(x, u, th, 0.1);
+    for (int i = 0; i < kNx; ++i)
+      for (int l = 0; l < kLanes; ++l) EXPECT_EQ(F[i][l], Fstep[i][l]);
+    return F;
+  };
+  StateJacobianT<Lanes> J, J2;
+  NonlinearHessianT<Lanes> H, H2;
+  const StateT<Lanes> F = batch([](int l) { return l; }, J, H);
+  // The same points in the other order, beside other points.
+  const StateT<Lanes> F2 = batch([](int l) { return l % 2 ? kLanes - 1 - l : kLanes + l; }, J2, H2);
+  for (int l = 0; l < kLanes; ++l) {
+    StateJacobian Js;
+    NonlinearHessian Hs;
+    const State Fs = discreteStepDerivatives(xs[l], us[l], th, 0.1, lambdas[l], Js, Hs);
+    for (int i = 0; i < kNx; ++i)
+      EXPECT_NEAR(F[i][l], Fs[i], 1e-15 * (1.0 + std::abs(Fs[i]))) << "lane " << l;
+    for (int i = 0; i < Js.size(); ++i)
+      EXPECT_NEAR(J.data()[i][l], Js.data()[i], 1e-14 * (1.0 + Js.cwiseAbs().maxCoeff()));
+    for (int i = 0; i < Hs.size(); ++i)
+      EXPECT_NEAR(H.data()[i][l], Hs.data()[i], 1e-12 * (1.0 + Hs.cwiseAbs().maxCoeff()));
+    if (l % 2 == 1) continue;
+    const int m = kLanes - 1 - l;  // where point l (even) is in the second batch (odd lanes)
+    for (int i = 0; i < kNx; ++i) EXPECT_EQ(F[i][l], F2[i][m]);
+    for (int i = 0; i < J.size(); ++i) EXPECT_EQ(J.data()[i][l], J2.data()[i][m]);
+    for (int i = 0; i < H.size(); ++i) EXPECT_EQ(H.data()[i][l], H2.data()[i][m]);
   }
 }
 

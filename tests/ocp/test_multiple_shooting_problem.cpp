@@ -128,6 +128,64 @@ TEST_P(ProblemDerivatives, LagrangianHessianMatchesFiniteDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Horizons, ProblemDerivatives, ::testing::Values(1, 2, 5));
 
+// The stage problem's dynamics by batches of stages (the solvers' evaluations): any batch size
+// gives each stage the same values, bit for bit (lanes past n are padding); J is the AD
+// Jacobian's, H adds the Lagrangian term's Hessian to what it holds, and the values equal the
+// batched dynamics() of the trial points, bit for bit.
+TEST(StageOcp, BatchesOfAnySizeGiveEachStageTheSameDerivatives) {
+  const Fixture f(kLanes);
+  const StageOcp& ocp = f.problem.stages();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  StageVector w[kLanes];
+  State lambda[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    w[l] = f.z.segment<kNw>(MultipleShootingProblem::kStage * l);
+    w[l][kSlack] = 0.0;
+    for (int i = 0; i < kNx; ++i) lambda[l][i] = U(rng);
+  }
+  struct Out {
+    State F, Fv;
+    DynamicsJacobian J;
+    StageMatrix H;
+  };
+  auto run = [&](int first, int n, Out* out) {
+    const StageVector* wp[kLanes];
+    const State* lp[kLanes];
+    State *Fp[kLanes], *Fv[kLanes];
+    DynamicsJacobian* Jp[kLanes];
+    StageMatrix* Hp[kLanes];
+    for (int l = 0; l < n; ++l) {
+      Out& o = out[first + l];
+      o.H = StageMatrix::Identity();
+      wp[l] = &w[first + l], lp[l] = &lambda[first + l];
+      Fp[l] = &o.F, Fv[l] = &o.Fv, Jp[l] = &o.J, Hp[l] = &o.H;
+    }
+    ocp.dynamicsDerivatives(n, wp, lp, Fp, Jp, Hp);
+    ocp.dynamics(n, wp, Fv);
+  };
+  Out all[kLanes], pieces[kLanes];
+  run(0, kLanes, all);
+  const int a = (kLanes - 1) / 2;  // pieces [0, a), [a, a + 1), [a + 1, kLanes), not empty
+  if (a > 0) run(0, a, pieces);
+  run(a, 1, pieces);
+  if (a + 1 < kLanes) run(a + 1, kLanes - a - 1, pieces);
+  for (int l = 0; l < kLanes; ++l) {
+    EXPECT_EQ(all[l].F, pieces[l].F) << l;
+    EXPECT_EQ(all[l].J, pieces[l].J) << l;
+    EXPECT_EQ(all[l].H, pieces[l].H) << l;
+    EXPECT_EQ(all[l].F, all[l].Fv) << l;
+    DynamicsJacobian Jad;
+    const State Fad = ocp.dynamicsJacobian(w[l], Jad);
+    StageMatrix Had = StageMatrix::Identity();
+    ocp.addDynamicsHessian(w[l], lambda[l], Had);
+    EXPECT_LT((all[l].F - Fad).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LT((all[l].J - Jad).cwiseAbs().maxCoeff(), 1e-13);
+    EXPECT_LT((all[l].H - Had).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_GT((all[l].H - StageMatrix::Identity()).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
 TEST(MultipleShootingProblem, LayoutBoundsAndPacking) {
   Fixture f(5);
   const NlpDimensions d = f.problem.dimensions();

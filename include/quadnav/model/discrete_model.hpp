@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include "quadnav/model/dynamics.hpp"
+#include "quadnav/model/lanes.hpp"
 #include "quadnav/model/rk4.hpp"
 
 namespace quadnav {
@@ -14,8 +15,10 @@ StateT<T> discreteStep(const StateT<T>& x, const InputT<T>& u, const ParamsT<P>&
   return rk4Step(f, x, u, h);
 }
 
-using StateJacobian = Eigen::Matrix<double, kNx, kNx + kNu>;  ///< ∂x⁺/∂(x, u), 12×16
-using ParamJacobian = Eigen::Matrix<double, kNx, kNtheta>;    ///< ∂x⁺/∂θ, 12×9
+template <typename T>
+using StateJacobianT = Eigen::Matrix<T, kNx, kNx + kNu>;
+using StateJacobian = StateJacobianT<double>;               ///< ∂x⁺/∂(x, u), 12×16
+using ParamJacobian = Eigen::Matrix<double, kNx, kNtheta>;  ///< ∂x⁺/∂θ, 12×9
 
 /// x⁺ and its Jacobian ∂x⁺/∂[x; u] by forward-mode automatic differentiation.
 State discreteStepJacobian(const State& x, const Input& u, const Params& th, double h,
@@ -31,7 +34,9 @@ inline constexpr int kNonlinearVars = 10;
 /// Position of the nonlinear variables in [x; u] (0-based, into the 16-vector).
 inline constexpr int kNonlinearIndex[kNonlinearVars] = {3, 4, 5, 9, 10, 11, 12, 13, 14, 15};
 
-using NonlinearHessian = Eigen::Matrix<double, kNonlinearVars, kNonlinearVars>;
+template <typename T>
+using NonlinearHessianT = Eigen::Matrix<T, kNonlinearVars, kNonlinearVars>;
+using NonlinearHessian = NonlinearHessianT<double>;
 
 /// H = ∇²_{[x;u]} (λᵀ F(x, u, θ)) restricted to the nonlinear variables (10×10), by
 /// second-order forward-mode AD through the whole RK4 step. Returns λᵀ F. The reference for
@@ -52,5 +57,11 @@ double discreteStepLagrangianHessian(const State& x, const Input& u, const Param
 /// faster than the latter (docs/benchmarks.md).
 State discreteStepDerivatives(const State& x, const Input& u, const Params& th, double h,
                               const State& lambda, StateJacobian& J, NonlinearHessian& H);
+/// The same for kLanes stages at once, one per lane (the solvers' evaluations): the same
+/// arithmetic, but for sin and cos (std::experimental::simd's, within 2 ulp of libm's); F is
+/// discreteStep<Lanes>'s, bit for bit.
+StateT<Lanes> discreteStepDerivatives(const StateT<Lanes>& x, const InputT<Lanes>& u,
+                                      const Params& th, double h, const StateT<Lanes>& lambda,
+                                      StateJacobianT<Lanes>& J, NonlinearHessianT<Lanes>& H);
 
 }  // namespace quadnav

@@ -77,11 +77,19 @@ class StageOcp {
   // Dynamics.
   /// F(x_k, u_k, θ).
   State dynamics(const StageVector& w) const;
+  /// F for n ≤ kLanes stages at once, one per SIMD lane: F[l] from w[l], l < n (the solvers'
+  /// trial points; the value the batched dynamicsDerivatives below gives, bit for bit).
+  void dynamics(int n, const StageVector* const w[], State* const F[]) const;
   /// F and ∂F/∂w_k (the slack column is zero).
   State dynamicsJacobian(const StageVector& w, DynamicsJacobian& J) const;
-  /// F, ∂F/∂w_k and H += ∇²_w (λᵀF(w)) in one pass (discreteStepDerivatives).
-  State dynamicsDerivatives(const StageVector& w, const State& lambda, DynamicsJacobian& J,
-                            StageMatrix& H) const;
+  /// F, ∂F/∂w_k and H += ∇²_w (λᵀF(w)) in one pass (discreteStepDerivatives) for n ≤ kLanes
+  /// stages at once, one per SIMD lane (the solvers' evaluations): F[l], J[l] and H[l] from
+  /// w[l] and lambda[l], l < n. Per stage about half the time of one pass on doubles with
+  /// AVX-512 (8 lanes), 13 % less with SSE2 (2); the same values but for the last bits of sin
+  /// and cos.
+  void dynamicsDerivatives(int n, const StageVector* const w[], const State* const lambda[],
+                           State* const F[], DynamicsJacobian* const J[],
+                           StageMatrix* const H[]) const;
   /// H += ∇²_w (λᵀF(w)) (the exact Hessian of the dynamics' Lagrangian term).
   void addDynamicsHessian(const StageVector& w, const State& lambda, StageMatrix& H) const;
 
