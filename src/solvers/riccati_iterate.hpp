@@ -190,16 +190,18 @@ class Iterate {
       for (int k = 0; k <= N_; ++k) f(k);
     }
   }
-  // f(k0, k1) for the groups [k0, k1) of kLanes stages (the last one shorter), on the pool's
-  // threads when there is one.
+  // f(k0, k1) for groups [k0, k1) of at most kLanes stages, each within one thread's chunk of
+  // eachStage (so that a stage's data stay with that thread), on the pool's threads when there
+  // is one.
   template <class F>
   void eachGroup(F&& f) const {
-    const int groups = (N_ + kLanes) / kLanes;
-    auto group = [&](int g) { f(g * kLanes, std::min((g + 1) * kLanes, N_ + 1)); };
+    auto groups = [&](int begin, int end) {
+      for (int k0 = begin; k0 < end; k0 += kLanes) f(k0, std::min(k0 + kLanes, end));
+    };
     if (pool_) {
-      pool_->forEach(groups, group);
+      pool_->forEachChunk(N_ + 1, groups);
     } else {
-      for (int g = 0; g < groups; ++g) group(g);
+      groups(0, N_ + 1);
     }
   }
   // defect_t of stages [k0, k1) (at most kLanes) set to F(w_t), in one SIMD pass.

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <thread>
 #include <vector>
 
 #include "quadnav/solvers/stage_pool.hpp"
@@ -17,6 +18,26 @@ TEST(StagePool, EveryIndexRunsExactlyOnce) {
       std::vector<int> count(n, 0);
       for (int rep = 0; rep < 50; ++rep) pool.forEach(n, [&](int k) { ++count[k]; });
       for (int k = 0; k < n; ++k) ASSERT_EQ(count[k], 50) << threads << " threads, n " << n;
+    }
+  }
+}
+
+// forEachChunk hands each thread the chunk that forEach gives it: every index once, and each on
+// the thread that runs it in forEach (so that a stage's data stay with their thread).
+TEST(StagePool, EachChunkIsTheChunkForEachGivesTheSameThread) {
+  for (int threads : {1, 2, 3}) {
+    StagePool pool(threads);
+    for (int n : {0, 1, 5, 6, 101}) {
+      std::vector<std::thread::id> owner(n), chunk_owner(n);
+      std::vector<int> count(n, 0);
+      pool.forEach(n, [&](int k) { owner[k] = std::this_thread::get_id(); });
+      pool.forEachChunk(n, [&](int begin, int end) {
+        for (int k = begin; k < end; ++k) ++count[k], chunk_owner[k] = std::this_thread::get_id();
+      });
+      for (int k = 0; k < n; ++k) {
+        ASSERT_EQ(count[k], 1) << threads << " threads, n " << n;
+        ASSERT_EQ(chunk_owner[k], owner[k]) << threads << " threads, n " << n << ", k " << k;
+      }
     }
   }
 }

@@ -32,6 +32,18 @@ class StagePool {
     run(n, &StagePool::chunk<Fn>, const_cast<void*>(static_cast<const void*>(&f)), -1);
   }
 
+  /// f(begin, end) for the chunks of forEach(n, …) at once, each on the thread that owns it
+  /// there: a loop that takes its chunk's indices in blocks of its own. f must not throw.
+  template <class F>
+  void forEachChunk(int n, F&& f) {
+    if (!parallel(n)) {
+      f(0, n);
+      return;
+    }
+    using Fn = std::remove_reference_t<F>;
+    run(n, &StagePool::range<Fn>, const_cast<void*>(static_cast<const void*>(&f)), -1);
+  }
+
   /// f(begin, end) for the chunks of forEach(n, …) one after another, each on the thread that
   /// owns it there (from the last chunk when `backward`): a recursion along the stages whose
   /// data stay with their thread. f must not throw.
