@@ -32,15 +32,6 @@ struct NumTraits<quadnav::Lanes> : GenericNumTraits<double> {
     MulCost = 1
   };
 };
-namespace internal {
-/// No alignment requested of Eigen's fixed-size storage of Lanes: Eigen would ask for its own
-/// packets' (16 bytes without AVX), less than a Lanes' own 64, which clang refuses; the arrays
-/// keep the alignment of their element.
-template <int Size>
-struct compute_default_alignment<quadnav::Lanes, Size> {
-  enum { value = 0 };
-};
-}  // namespace internal
 template <typename Op>
 struct ScalarBinaryOpTraits<quadnav::Lanes, double, Op> {
   using ReturnType = quadnav::Lanes;
