@@ -84,55 +84,46 @@ State StageOcp::dynamics(const StageVector& w) const {
 }
 
 namespace {
-// Stage l's x and u in lane l, l < n; the lanes past n repeat stage n − 1 (every lane computes
-// something finite and harmless).
-void gather(int n, const StageVector* const w[], StateT<Lanes>& x, InputT<Lanes>& u) {
-  auto lane = [n](int l) { return std::min(l, n - 1); };
-  for (int i = 0; i < kNx; ++i) x[i] = Lanes([&](int l) { return (*w[lane(l)])[i]; });
-  for (int i = 0; i < kNu; ++i) u[i] = Lanes([&](int l) { return (*w[lane(l)])[kU + i]; });
+// Entries [offset, offset + R) of *v[l] in lane l, l < n; the lanes past n repeat stage n − 1
+// (every lane computes something finite and harmless).
+template <int R, class V>
+Eigen::Matrix<Lanes, R, 1> toLanes(int n, const V* const v[], int offset) {
+  Eigen::Matrix<Lanes, R, 1> out;
+  for (int i = 0; i < R; ++i)
+    out[i] = Lanes([&](int l) { return (*v[std::min(l, n - 1)])[offset + i]; });
+  return out;
+}
+// Lane l of F into *out[l], l < n.
+void fromLanes(int n, const StateT<Lanes>& F, State* const out[]) {
+  for (int l = 0; l < n; ++l)
+    for (int i = 0; i < kNx; ++i) (*out[l])[i] = F[i][l];
 }
 }  // namespace
 
 void StageOcp::dynamics(int n, const StageVector* const w[], State* const F[]) const {
-  StateT<Lanes> x;
-  InputT<Lanes> u;
-  gather(n, w, x, u);
-  const StateT<Lanes> Fl = discreteStep<Lanes, double>(x, u, theta_, dt_);
-  alignas(64) double f[kNx][kLanes];
-  for (int i = 0; i < kNx; ++i) Fl[i].copy_to(f[i], std::experimental::vector_aligned);
-  for (int l = 0; l < n; ++l)
-    for (int i = 0; i < kNx; ++i) (*F[l])[i] = f[i][l];
+  fromLanes(n,
+            discreteStep<Lanes, double>(toLanes<kNx>(n, w, 0), toLanes<kNu>(n, w, kU), theta_, dt_),
+            F);
 }
 
 void StageOcp::dynamicsDerivatives(int n, const StageVector* const w[], const State* const lambda[],
                                    State* const F[], DynamicsJacobian* const J[],
                                    StageMatrix* const H[]) const {
-  StateT<Lanes> x, lam;
-  InputT<Lanes> u;
-  gather(n, w, x, u);
-  for (int i = 0; i < kNx; ++i)
-    lam[i] = Lanes([&](int l) { return (*lambda[std::min(l, n - 1)])[i]; });
   StateJacobianT<Lanes> Jl;
   NonlinearHessianT<Lanes> Hl;
-  const StateT<Lanes> Fl = discreteStepDerivatives(x, u, theta_, dt_, lam, Jl, Hl);
-  // Out lane by lane, through buffers in lane-minor order.
-  alignas(64) double f[kNx][kLanes], jac[kNx * (kNx + kNu)][kLanes],
-      hes[kNonlinearVars * kNonlinearVars][kLanes];
-  for (int i = 0; i < kNx; ++i) Fl[i].copy_to(f[i], std::experimental::vector_aligned);
-  for (int i = 0; i < Jl.size(); ++i)
-    Jl.data()[i].copy_to(jac[i], std::experimental::vector_aligned);
-  for (int i = 0; i < Hl.size(); ++i)
-    Hl.data()[i].copy_to(hes[i], std::experimental::vector_aligned);
+  fromLanes(n,
+            discreteStepDerivatives(toLanes<kNx>(n, w, 0), toLanes<kNu>(n, w, kU), theta_, dt_,
+                                    toLanes<kNx>(n, lambda, 0), Jl, Hl),
+            F);
   for (int l = 0; l < n; ++l) {
-    for (int i = 0; i < kNx; ++i) (*F[l])[i] = f[i][l];
     DynamicsJacobian& Jk = *J[l];
     for (int c = 0; c < kNx + kNu; ++c)
-      for (int r = 0; r < kNx; ++r) Jk(r, c) = jac[c * kNx + r][l];
+      for (int r = 0; r < kNx; ++r) Jk(r, c) = Jl(r, c)[l];
     Jk.col(kSlack).setZero();
     StageMatrix& Hk = *H[l];
     for (int b = 0; b < kNonlinearVars; ++b)
       for (int a = 0; a < kNonlinearVars; ++a)
-        Hk(kNonlinearIndex[a], kNonlinearIndex[b]) += hes[b * kNonlinearVars + a][l];
+        Hk(kNonlinearIndex[a], kNonlinearIndex[b]) += Hl(a, b)[l];
   }
 }
 
